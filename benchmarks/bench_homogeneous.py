@@ -72,7 +72,7 @@ def main() -> int:
             t = best_of(lambda: steady_shear(0.9, St, 0.01, model=model, sources=sources),
                         number=2000)
             v = np.empty(6)
-            code = get_level(model).code
+            code = get_level(model).tag
             tk = best_of(lambda: _solve_fixed_s(2 / St, code, 0.9, sources == "second", v),
                          number=2000)
             flag = "ok" if t <= 10e-6 else "SLOW"

@@ -41,7 +41,7 @@ def make_pde(model, viscosity: float = 0.0):
 
     from granhydro.levels._generated import hybrid_source, transport
 
-    code, nf = model.code, len(model.fields)
+    code, nf = model.tag, len(model.fields)
     odd = set(model.spec.odd_fields)
     G, inv_tau, e, g0 = model.gamma_dot, model.inv_tau, model.e, model.g0
     second = model.sources == "second"

@@ -42,7 +42,7 @@ def collisional_flux(model, U):
     Up = np.empty((nf, N + 4))
     Up[:, 2:-2] = U
     lo, hi = model.wall_data()
-    fill_ghosts(Up, model.code, model.bc[0], model.bc[1], model.shear_shift, lo, hi)
+    fill_ghosts(Up, model.tag, model.bc[0], model.bc[1], model.shear_shift, lo, hi)
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
     cell_terms(Up, model.dy, couette_coefficients(model.e), model.g0,
@@ -58,7 +58,7 @@ def _zero_gradient_enskog(self, W, out):
     U = np.empty((nf, N + 4))
     U[:, 2:-2] = W
     U[1:3, 2:-2] /= W[0]
-    fill_ghosts(U, m.code, m.bc[0], m.bc[1], m.shear_shift, self._lo, self._hi)
+    fill_ghosts(U, m.tag, m.bc[0], m.bc[1], m.shear_shift, self._lo, self._hi)
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
     cell_terms(U, m.dy, *self.enskog_args[:2], self.enskog_args[2], chi, th)

@@ -50,7 +50,7 @@ def _terms(model, U):
     Up = np.empty((nf, N + 4))
     Up[:, 2:-2] = U
     lo, hi = model.wall_data()
-    fill_ghosts(Up, model.code, model.bc[0], model.bc[1], model.shear_shift, lo, hi)
+    fill_ghosts(Up, model.tag, model.bc[0], model.bc[1], model.shear_shift, lo, hi)
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
     cell_terms(Up, model.dy, couette_coefficients(model.e), model.g0, True, chi, th)
@@ -207,7 +207,7 @@ def _lab_frame_errors(N):
     Up = np.empty((10, N + 4))
     Up[:, 2:-2] = U
     lo, hi = m.wall_data()
-    fill_ghosts(Up, m.code, m.bc[0], m.bc[1], m.shear_shift, lo, hi)
+    fill_ghosts(Up, m.tag, m.bc[0], m.bc[1], m.shear_shift, lo, hi)
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
     cell_terms(Up, m.dy, couette_coefficients(m.e), m.g0, True, chi, th)

@@ -154,7 +154,7 @@ def test_scaled_residual_is_the_hand_written_balance_of_14_and_11():
             v = np.array([0.4, -0.2, -0.3, -0.1, 0.05 if model == "G14" else 0.0, 0.2])
             eps, pxx, pxy, pyy, a, s_ = v
             R = np.empty(5)
-            _residual(get_level(model).code, v, 0.8, second, _workspace(), R)
+            _residual(get_level(model).tag, v, 0.8, second, _workspace(), R)
             Pi = np.array([[pxx, pxy, 0], [pxy, pyy, 0], [0, 0, -pxx - pyy]])
             pr = production(1.0, 1.0, Pi, np.zeros(3), a, e=0.8,
                             order="second" if second else "linear")

@@ -64,8 +64,8 @@ def test_conserved_primitive_round_trip(spec, rng):
     for _ in range(5):
         u = _state(spec, rng)
         w, back = np.empty(spec.nf), np.empty(spec.nf)
-        G.cons(spec.code, u, w)
-        G.prim(spec.code, w, back)
+        G.cons(spec.tag, u, w)
+        G.prim(spec.tag, w, back)
         np.testing.assert_allclose(back, u, rtol=1e-12, atol=1e-13)
 
 
@@ -76,7 +76,7 @@ def test_collisions_conserve_mass_and_momentum_and_energy_when_elastic(spec, sou
     for _ in range(3):
         u = _state(spec, rng)
         s = np.empty(spec.nf)
-        G.source(spec.code, u, u[1], 0.0, 1.0, 1.0, 1.0, 1.0, sources == "second",
+        G.source(spec.tag, u, u[1], 0.0, 1.0, 1.0, 1.0, 1.0, sources == "second",
                  np.empty(10), s)
         scale = u[0] * (u[3] + u[4] + u[5]) / (3 * u[0]) ** 0.5
         assert np.max(np.abs(s[:3])) < 1e-13 * scale
@@ -101,11 +101,11 @@ def test_homogeneous_kernel_equals_the_1d_system_in_uniform_shear(spec, sources,
         du = np.zeros(spec.nf)
         du[1] = gd
         tr, src = np.empty(spec.nf), np.empty(spec.nf)
-        G.transport(spec.code, u, du, tr)
-        G.hybrid_source(spec.code, u, u[1], inv_tau, e, 1.0, 1.0, 1.0, second, np.empty(10), src)
+        G.transport(spec.tag, u, du, tr)
+        G.hybrid_source(spec.tag, u, u[1], inv_tau, e, 1.0, 1.0, 1.0, second, np.empty(10), src)
         y = np.array([u[spec.index(f)] if spec.has(f) else 0.0 for f in hf])
         dy = np.empty(len(hf))
-        G.homogeneous_rate(spec.code, y, u[0], gd, inv_tau, e, 1.0, 1.0, 1.0, second,
+        G.homogeneous_rate(spec.tag, y, u[0], gd, inv_tau, e, 1.0, 1.0, 1.0, second,
                            np.empty(10), dy)
         for k in range(3, spec.nf):
             ref = -tr[k] + src[k]
@@ -167,5 +167,5 @@ def test_maxwellian_at_rest_is_an_equilibrium(spec):
     u[0], u[3:6] = 1.3, 1.3 * 0.7
     for second in (False, True):
         s = np.empty(spec.nf)
-        G.hybrid_source(spec.code, u, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, second, np.empty(10), s)
+        G.hybrid_source(spec.tag, u, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, second, np.empty(10), s)
         assert np.max(np.abs(s)) < 1e-14

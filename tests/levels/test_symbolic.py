@@ -16,7 +16,7 @@ from granhydro.levels import get_level, level_names
 from tests.references import balance_law_rate, d6, smooth_profiles
 
 def _generated_rate(U, level, y0, e, inv_tau, gamma, second):
-    code = get_level(level).code
+    code = get_level(level).tag
     nf = get_level(level).nf
 
     def W(y):
@@ -58,7 +58,7 @@ def test_generated_1d_system_equals_3d_balance_laws(level, second, rng):
 
 @pytest.mark.parametrize("level", level_names())
 def test_primitive_conserved_round_trip(level, rng):
-    code = get_level(level).code
+    code = get_level(level).tag
     U = np.stack([smooth_profiles(rng, level)(y) for y in np.linspace(-1, 1, 7)], axis=1)
     W = np.empty_like(U)
     back = np.empty_like(U)

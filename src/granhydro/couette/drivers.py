@@ -121,7 +121,7 @@ def time_march(model: CouetteModel, *, t_end: float, out=None, interval: float =
         from .imex import cfl_dt
 
         solv = RungeKuttaSolver(pde, backend="numpy", adaptive=False)
-        dt0 = cfl_dt(state.data, model.dy, model.code, cfl)
+        dt0 = cfl_dt(state.data, model.dy, model.tag, cfl)
     elif solver == "imex":
         if model.enskog:
             raise CaseFileError("model.enskog = true: the IMEX solver does not carry the Enskog "

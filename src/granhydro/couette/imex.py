@@ -30,6 +30,7 @@ from pde.solvers.base import SolverBase
 
 from ..errors import ValidityError
 from ..levels._regularised_generated import REGULARISED, rates as regularised_rates
+from ..levels.tags import level_code
 from .kernels import N_PRODUCTIONS, hybrid_source, max_speed, rhs
 from .state import check_validity, field_dimensions
 
@@ -157,7 +158,7 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
     h = np.nan
     while t < t_end - 1e-12 * max(1.0, abs(t_end)):
         h = cfl_dt(V, dy, level, cfl)
-        if REGULARISED[level]:
+        if REGULARISED[level_code(level)]:
             h = min(h, diffusion_dt(V, dy, e, sigma, m, g0))
         h = min(h, t_end - t)
         _scales(V, dims, scale)

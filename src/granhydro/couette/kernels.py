@@ -32,6 +32,7 @@ from ..geometry import BC_MAXWELL, BC_PERIODIC
 from ..levels._generated import (ODD_INDEX, SPEED_FACTOR, SPEED_PYY_ONLY, cons, hybrid_source,
                                  prim, transport, wall_face)
 from ..levels._regularised_generated import REGULARISED, regularised_flux
+from ..levels.tags import level_code
 
 LIMITER_NONE, LIMITER_MINMOD, LIMITER_MC, LIMITER_CENTRAL = 0, 1, 2, 3
 #: cells a face state reads on each side of its cell (slope of the reconstruction)
@@ -86,8 +87,9 @@ def max_speed(level, u):
     rho = u[0]
     pyy = u[4] / rho
     T = (u[3] + u[4] + u[5]) / (3.0 * rho)
-    c2 = pyy if SPEED_PYY_ONLY[level] else max(pyy, T)
-    return abs(u[2]) + SPEED_FACTOR[level] * np.sqrt(max(c2, 0.0))
+    code = level_code(level)
+    c2 = pyy if SPEED_PYY_ONLY[code] else max(pyy, T)
+    return abs(u[2]) + SPEED_FACTOR[code] * np.sqrt(max(c2, 0.0))
 
 
 @njit(cache=True, nogil=True)
@@ -132,7 +134,7 @@ def _wall(U, level, inner, g_adj, g_far, second_inner, side, maxwell, wall):
         f0, f1, f2 = wall_face(level, U[:, inner], side, wall[0], wall[1], wall[2])
     face = (f0, f1, f2)
     for n in range(ODD_INDEX.shape[1]):
-        k = ODD_INDEX[level, n]
+        k = ODD_INDEX[level_code(level), n]
         if k >= 0:
             U[k, g_adj] = 2.0 * face[n] - U[k, inner]
             U[k, g_far] = 2.0 * face[n] - U[k, second_inner]
@@ -187,8 +189,9 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
         rho, rho u_x, rho u_y, then the primitive P_xx, P_yy, P_zz, P_xy, (q_x, q_y, (alpha2)).
     y : ndarray (N,)
         Cell centres; the gas velocity is ``v_x = gamma_gas * y`` (Stokes Couette flow).
-    level : int
-        Dispatch code of the level (``LevelSpec.code``).
+    level : tuple
+        Level tag (``LevelSpec.tag``, :mod:`granhydro.levels.tags`): the kernel compiles
+        once per level, with that level's equations only.
     second : bool
         Second-order (exact for (12)) collisional sources, else linear.
     limiter : int
@@ -233,7 +236,7 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
             rf = 0.5 * (rl + rr)
             Tf = (uL[3] + uR[3] + uL[4] + uR[4] + uL[5] + uR[5]) / (6.0 * rf)
             extra = damping * max(0.0, m / (_SQRT2PI * rf * sigma * sigma * dy) - damping_onset)
-            s += extra * SPEED_FACTOR[level] * np.sqrt(max(Tf, 0.0))
+            s += extra * SPEED_FACTOR[level_code(level)] * np.sqrt(max(Tf, 0.0))
         fl0 = rl * uL[2]
         fr0 = rr * uR[2]
         fl1 = uL[6] + rl * uL[1] * uL[2]
@@ -265,7 +268,7 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
     src = np.empty(nf)
     du = np.empty(nf)
     tr = np.zeros(nf)
-    reg = REGULARISED[level]
+    reg = REGULARISED[level_code(level)]
     if reg:
         Fr = regularised_faces(U, Ub, dy, e, sigma, m, g0)
     else:

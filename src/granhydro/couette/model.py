@@ -109,6 +109,11 @@ class CouetteModel:
         return self.spec.code
 
     @property
+    def tag(self) -> tuple[int, ...]:
+        """The level tag the compiled kernels take (:mod:`granhydro.levels.tags`)."""
+        return self.spec.tag
+
+    @property
     def periodic(self) -> bool:
         return self.scene.periodic
 

@@ -294,7 +294,7 @@ def jacobian_blocks(scheme: CouetteScheme, V: np.ndarray, scale: np.ndarray,
         from .enskog import banded_jacobian_enskog
 
         m = scheme.model
-        banded_jacobian_enskog(V, m.dy, m.code, m.bc[0], m.bc[1], m.shear_shift, scheme._lo,
+        banded_jacobian_enskog(V, m.dy, m.tag, m.bc[0], m.bc[1], m.shear_shift, scheme._lo,
                                scheme._hi, *scheme.enskog_args, step, r, ncol, periodic, offsets, weights,
                                V if E0 is None else E0, Jb)
     scheme.n_evaluations += ncol * nf * int(np.count_nonzero(offsets))

@@ -72,7 +72,7 @@ class CouetteScheme:
     def kernel_args(self) -> tuple:
         """Arguments of :func:`granhydro.couette.kernels.rhs` after ``(V, y)``."""
         m = self.model
-        return (m.dy, m.code, m.bc[0], m.bc[1], m.shear_shift, self._lo, self._hi,
+        return (m.dy, m.tag, m.bc[0], m.bc[1], m.shear_shift, self._lo, self._hi,
                 m.gamma_dot, m.inv_tau, m.e, 1.0, 1.0, m.g0, m.sources == "second", self._lim,
                 self.damping[0], self.damping[1])
 
@@ -107,6 +107,6 @@ class CouetteScheme:
         from .enskog import add_enskog_rate
 
         m = self.model
-        add_enskog_rate(np.ascontiguousarray(W), m.dy, m.code, m.bc[0], m.bc[1], m.shear_shift,
+        add_enskog_rate(np.ascontiguousarray(W), m.dy, m.tag, m.bc[0], m.bc[1], m.shear_shift,
                         self._lo, self._hi, *self.enskog_args, out)
         return out

@@ -37,6 +37,7 @@ from numba import njit
 from ..errors import NoSteadyStateError
 from ..kinetics._generated import production_kernel
 from ..levels._generated import HOMOGENEOUS_ALPHA2, NHOMOGENEOUS, homogeneous_rate
+from ..levels.tags import level_code
 
 _TOL = 1e-13
 #: central-difference step of the pi and alpha2 Jacobian columns
@@ -46,14 +47,14 @@ _H = 1e-4
 @njit(cache=True, error_model="numpy")
 def _rate(level, pxx, pxy, pyy, a, e, second, eps, s, gd, y, prod, dy):
     """Scaled rates (xx, xy, yy, zz, 15 d alpha2/dt) into dy[0:5] of the state v."""
-    nh = NHOMOGENEOUS[level]
+    nh = NHOMOGENEOUS[level_code(level)]
     for k in range(nh):
         y[k] = 0.0
     y[0] = 1.0 + pxx
     y[1] = pxy
     y[3] = 1.0 + pyy
     y[5] = 1.0 - pxx - pyy
-    ia = HOMOGENEOUS_ALPHA2[level]
+    ia = HOMOGENEOUS_ALPHA2[level_code(level)]
     if ia >= 0:
         y[ia] = a
     try:
@@ -84,7 +85,7 @@ def _residual(level, v, e, second, work, R):
         big = max(big, abs(coll[k]))
     sP = max(1.0, big)
     s4 = 1.0
-    if HOMOGENEOUS_ALPHA2[level] >= 0:
+    if HOMOGENEOUS_ALPHA2[level_code(level)] >= 0:
         s4 = max(1.0, 8.0 * abs(pxy), 64.0 * abs(eps), abs(coll[4]),
                  30.0 * abs(1.0 + a) * big)
     return max(abs(R[0]), abs(R[1]), abs(R[2]), abs(R[3])) / sP, abs(R[4]) / s4
@@ -105,7 +106,7 @@ def _jacobian(level, v, e, second, work, J):
         J[i, 5] = dy[i]
     x = np.empty(4)
     x[0], x[1], x[2], x[3] = pxx, pxy, pyy, a
-    g14 = HOMOGENEOUS_ALPHA2[level] >= 0
+    g14 = HOMOGENEOUS_ALPHA2[level_code(level)] >= 0
     for k in range(4):
         if k == 3 and not g14:
             for i in range(5):
@@ -145,7 +146,7 @@ def _eval(level, v, e, second, work, R, C):
         big = max(big, abs(eps * C[k]))
     sP = max(1.0, big)
     s4 = 1.0
-    if HOMOGENEOUS_ALPHA2[level] >= 0:
+    if HOMOGENEOUS_ALPHA2[level_code(level)] >= 0:
         s4 = max(1.0, 8.0 * abs(pxy), 64.0 * abs(eps), abs(eps * C[4]),
                  30.0 * abs(1.0 + a) * big)
     return max(abs(R[0]), abs(R[1]), abs(R[2]), abs(R[3])) / sP, abs(R[4]) / s4
@@ -197,7 +198,7 @@ def _forward_columns(level, v, e, second, R, work, J):
     from the residual ``R`` at ``v``; a level without kurtosis pins alpha2."""
     y, prod, dy = work[0], work[1], work[2]
     x0, x1, x2, x3 = v[1], v[2], v[3], v[4]
-    g14 = HOMOGENEOUS_ALPHA2[level] >= 0
+    g14 = HOMOGENEOUS_ALPHA2[level_code(level)] >= 0
     for k in range(4):
         if k == 3 and not g14:
             for i in range(5):
@@ -362,7 +363,7 @@ def _solve_fixed_s(s, level, e, second, v):
     return _newton(v, False, level, e, second, 60, False)
 
 
-def _eps_solve(eps: float, v: np.ndarray, level: int, e: float, second: bool) -> float:
+def _eps_solve(eps: float, v: np.ndarray, level: tuple, e: float, second: bool) -> float:
     """Newton at fixed eps (continuation from v, in place); returns ds/deps."""
     v[0] = eps
     status, _, rn, dsde = _newton(v, True, level, e, second, 60)

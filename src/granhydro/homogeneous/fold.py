@@ -46,7 +46,7 @@ class CriticalPoint:
     alpha2: float
 
 
-def _eps_top(level: int, e: float, second: bool) -> np.ndarray:
+def _eps_top(level: tuple, e: float, second: bool) -> np.ndarray:
     """A state on the ignited branch at small s (St = inf for e < 1, St = 1e4 for e = 1)."""
     v = np.empty(6)
     s = 0.0 if e < 1.0 else 0.04  # St = 50 > St_c (about 5) at e = 1
@@ -57,7 +57,7 @@ def _eps_top(level: int, e: float, second: bool) -> np.ndarray:
 
 
 @lru_cache(maxsize=512)
-def _critical(e: float, level: int, second: bool) -> tuple[float, np.ndarray]:
+def _critical(e: float, level: tuple, second: bool) -> tuple[float, np.ndarray]:
     """(s_c, v_c) of the fold max_eps s(eps) of the ignited branch."""
     v = _eps_top(level, e, second)
     return locate_fold(v, lambda x, w: _eps_solve(x, w, level, e, second), e)
@@ -118,7 +118,7 @@ def critical_stokes(e: float, *, model: str = "G14", sources: str = "second") ->
         return spec.own_solver("critical")(e, level=model)
     e = check_e(e)
     spec, second = level_spec(model, sources)
-    s_c, v = _critical(e, spec.code, second)
+    s_c, v = _critical(e, spec.tag, second)
     eps, pxx, pxy, pyy, a = v[:5]
     return CriticalPoint(St_c=2.0 / s_c, e=e, model=model, sources=sources, eps=float(eps),
                          T_star_phi2=float((math.pi * eps / 3.0) ** 2),

@@ -121,7 +121,7 @@ def integrate_homogeneous(P0, q0=None, alpha2_0: float = 0.0, *, t_end: float, r
     y0 = _pack(fields, P0, q0, float(alpha2_0))
     inv_tau = 0.0 if math.isinf(tau_v) else 1.0 / tau_v
     buf = np.empty(10)
-    code = spec.code
+    code = spec.tag
 
     def rhs(t, y):
         dy = np.empty(len(fields))

@@ -33,17 +33,17 @@ def level_spec(model: str, sources: str) -> tuple[LevelSpec, bool]:
     return spec, spec.check_sources(sources) == "second"
 
 
-_CODES: dict[tuple[str, str], tuple[int, bool]] = {}
+_CODES: dict[tuple[str, str], tuple[tuple[int, ...], bool]] = {}
 
 
-def level_code(model: str, sources: str) -> tuple[int, bool]:
-    """Dispatch code of the level's kernels and the ``second`` flag, validated as in
+def level_tag(model: str, sources: str) -> tuple[tuple[int, ...], bool]:
+    """Level tag of the level's kernels (granhydro.levels.tags) and the ``second`` flag, validated as in
     :func:`level_spec` (the valid pairs are remembered: this is on every state's path)."""
     try:
         return _CODES[(model, sources)]
     except (KeyError, TypeError):
         spec, second = level_spec(model, sources)
-        _CODES[(model, sources)] = out = (spec.code, second)
+        _CODES[(model, sources)] = out = (spec.tag, second)
         return out
 
 

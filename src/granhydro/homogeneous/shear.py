@@ -19,7 +19,7 @@ from ..errors import NoSteadyStateError, ParameterError, check_range
 from ._core import _eps_solve, _newton, _residual, _solve_fixed_s, _workspace
 from .fold import _critical
 from .params import (ALPHA2_MIN, BRANCHES, check_e, check_heating, check_phi, check_St,
-                     level_code, level_spec)
+                     level_tag, level_spec)
 
 _GAMMA = units.GAMMA_DOT_REDUCED
 
@@ -234,7 +234,7 @@ def _no_ignited(e, St, model, sources, St_c) -> NoSteadyStateError:
         f"St_c = {St_c:.6g} (needs St > St_c)")
 
 
-def _bracket_branch(s: float, level: int, e: float, second: bool, branch: str,
+def _bracket_branch(s: float, level: tuple, e: float, second: bool, branch: str,
                     s_c: float, v_c: np.ndarray) -> np.ndarray:
     """Solve s(eps) = s on one side of the fold by bracketing in eps (robust fallback)."""
     v = v_c.copy()
@@ -384,7 +384,7 @@ def steady_shear(e: float, St: float, phi: float, *, model: str = "G14", sources
     own = _own_solver(model, sources, enskog)
     if own is not None:  # a level with its own uniform-shear solver (A10, A14)
         return own(e, St, phi, level=model, g0=1.0 if g0 is None else g0, branch=branch)
-    level, second = level_code(model, sources)
+    level, second = level_tag(model, sources)
     if enskog != "off":
         check_heating(e, St)
         return _enskog_state(e, St, phi, model, sources, g0, branch, enskog)
@@ -438,5 +438,5 @@ def shear_residual(state: ShearState) -> np.ndarray:
                   2.0 / state.St])
     R = np.empty(5)
     spec, second = level_spec(state.model, state.sources)
-    _residual(spec.code, v, state.e, second, _workspace(), R)
+    _residual(spec.tag, v, state.e, second, _workspace(), R)
     return R

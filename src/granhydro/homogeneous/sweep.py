@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import NoSteadyStateError, ParameterError, check_range
-from .params import DILUTE_WARNING_PHI, DiluteWarning, level_code
+from .params import DILUTE_WARNING_PHI, DiluteWarning, level_tag
 from .fold import _critical
 from .shear import ShearState, _no_ignited, _shear_point, steady_shear
 
@@ -137,7 +137,7 @@ def steady_shear_many(e, St, phi, *, model: str = "G14", sources: str = "second"
         warnings.warn(f"phi up to {P.max():g} > {DILUTE_WARNING_PHI:g}: the dilute theory (g0 = "
                       "1, no collisional transfer) is stretched", DiluteWarning, stacklevel=2)
     g0 = check_range("g0", g0, 0.0)
-    level, second = level_code(model, sources)
+    level, second = level_tag(model, sources)
     if branch not in ("ignited", "unstable"):
         raise ParameterError(f"branch must be one of ('ignited', 'unstable'), got {branch!r}")
     n = E.size

@@ -8,11 +8,14 @@ from math import sqrt
 
 import numpy as np
 from numba import njit
+from numba.core.errors import TypingError
+from numba.extending import overload
 
 from ..kinetics._generated import production_kernel
 from ..kinetics._walls_generated import maxwell_wall
 from ..kinetics.anisotropic import anisotropic_kernel
 from ..kinetics.anisotropic_walls import solve_wall_a10, solve_wall_a14
+from .tags import typed_level_code
 
 LEVEL_CODES = {'G10': 0, 'G13': 1, 'G14': 2, 'R14': 3, 'A10': 4, 'A14': 5}
 FIELDS = {
@@ -4229,165 +4232,294 @@ def homogeneous_rate_A14(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
     raise ValueError("level A14 has no generic homogeneous kernel (granhydro.homogeneous.anisotropic:steady_shear_anisotropic)")
 
 
+def _cons_of_tag(level, u, w):
+    """Typing-time stub of :func:`cons`."""
+    raise TypeError("_cons_of_tag exists in compiled code only (call cons)")
+
+
+@overload(_cons_of_tag)
+def _cons_overload(level, u, w):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, u, w: cons_G10(u, w)
+    if code == 1:
+        return lambda level, u, w: cons_G13(u, w)
+    if code == 2:
+        return lambda level, u, w: cons_G14(u, w)
+    if code == 3:
+        return lambda level, u, w: cons_R14(u, w)
+    if code == 4:
+        return lambda level, u, w: cons_A10(u, w)
+    if code == 5:
+        return lambda level, u, w: cons_A14(u, w)
+    raise TypingError(f"no level has dispatch code {code}")
+
+
 @njit(cache=True, nogil=True)
 def cons(level, u, w):
-    if level == 0:
-        cons_G10(u, w)
-    elif level == 1:
-        cons_G13(u, w)
-    elif level == 2:
-        cons_G14(u, w)
-    elif level == 3:
-        cons_R14(u, w)
-    elif level == 4:
-        cons_A10(u, w)
-    elif level == 5:
-        cons_A14(u, w)
+    """``cons_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _cons_of_tag(level, u, w)
+
+
+def _prim_of_tag(level, w, u):
+    """Typing-time stub of :func:`prim`."""
+    raise TypeError("_prim_of_tag exists in compiled code only (call prim)")
+
+
+@overload(_prim_of_tag)
+def _prim_overload(level, w, u):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, w, u: prim_G10(w, u)
+    if code == 1:
+        return lambda level, w, u: prim_G13(w, u)
+    if code == 2:
+        return lambda level, w, u: prim_G14(w, u)
+    if code == 3:
+        return lambda level, w, u: prim_R14(w, u)
+    if code == 4:
+        return lambda level, w, u: prim_A10(w, u)
+    if code == 5:
+        return lambda level, w, u: prim_A14(w, u)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def prim(level, w, u):
-    if level == 0:
-        prim_G10(w, u)
-    elif level == 1:
-        prim_G13(w, u)
-    elif level == 2:
-        prim_G14(w, u)
-    elif level == 3:
-        prim_R14(w, u)
-    elif level == 4:
-        prim_A10(w, u)
-    elif level == 5:
-        prim_A14(w, u)
+    """``prim_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _prim_of_tag(level, w, u)
+
+
+def _flux_of_tag(level, u, f):
+    """Typing-time stub of :func:`flux`."""
+    raise TypeError("_flux_of_tag exists in compiled code only (call flux)")
+
+
+@overload(_flux_of_tag)
+def _flux_overload(level, u, f):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, u, f: flux_G10(u, f)
+    if code == 1:
+        return lambda level, u, f: flux_G13(u, f)
+    if code == 2:
+        return lambda level, u, f: flux_G14(u, f)
+    if code == 3:
+        return lambda level, u, f: flux_R14(u, f)
+    if code == 4:
+        return lambda level, u, f: flux_A10(u, f)
+    if code == 5:
+        return lambda level, u, f: flux_A14(u, f)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def flux(level, u, f):
-    if level == 0:
-        flux_G10(u, f)
-    elif level == 1:
-        flux_G13(u, f)
-    elif level == 2:
-        flux_G14(u, f)
-    elif level == 3:
-        flux_R14(u, f)
-    elif level == 4:
-        flux_A10(u, f)
-    elif level == 5:
-        flux_A14(u, f)
+    """``flux_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _flux_of_tag(level, u, f)
+
+
+def _source_of_tag(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s):
+    """Typing-time stub of :func:`source`."""
+    raise TypeError("_source_of_tag exists in compiled code only (call source)")
+
+
+@overload(_source_of_tag)
+def _source_overload(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: source_G10(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 1:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: source_G13(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 2:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: source_G14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 3:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: source_R14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 4:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: source_A10(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 5:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: source_A14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def source(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s):
-    if level == 0:
-        source_G10(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 1:
-        source_G13(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 2:
-        source_G14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 3:
-        source_R14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 4:
-        source_A10(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 5:
-        source_A14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    """``source_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _source_of_tag(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+
+
+def _transport_of_tag(level, u, du, out):
+    """Typing-time stub of :func:`transport`."""
+    raise TypeError("_transport_of_tag exists in compiled code only (call transport)")
+
+
+@overload(_transport_of_tag)
+def _transport_overload(level, u, du, out):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, u, du, out: transport_G10(u, du, out)
+    if code == 1:
+        return lambda level, u, du, out: transport_G13(u, du, out)
+    if code == 2:
+        return lambda level, u, du, out: transport_G14(u, du, out)
+    if code == 3:
+        return lambda level, u, du, out: transport_R14(u, du, out)
+    if code == 4:
+        return lambda level, u, du, out: transport_A10(u, du, out)
+    if code == 5:
+        return lambda level, u, du, out: transport_A14(u, du, out)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def transport(level, u, du, out):
-    if level == 0:
-        transport_G10(u, du, out)
-    elif level == 1:
-        transport_G13(u, du, out)
-    elif level == 2:
-        transport_G14(u, du, out)
-    elif level == 3:
-        transport_R14(u, du, out)
-    elif level == 4:
-        transport_A10(u, du, out)
-    elif level == 5:
-        transport_A14(u, du, out)
+    """``transport_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _transport_of_tag(level, u, du, out)
+
+
+def _hybrid_source_of_tag(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s):
+    """Typing-time stub of :func:`hybrid_source`."""
+    raise TypeError("_hybrid_source_of_tag exists in compiled code only (call hybrid_source)")
+
+
+@overload(_hybrid_source_of_tag)
+def _hybrid_source_overload(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: hybrid_source_G10(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 1:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: hybrid_source_G13(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 2:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: hybrid_source_G14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 3:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: hybrid_source_R14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 4:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: hybrid_source_A10(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    if code == 5:
+        return lambda level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s: hybrid_source_A14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def hybrid_source(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s):
-    if level == 0:
-        hybrid_source_G10(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 1:
-        hybrid_source_G13(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 2:
-        hybrid_source_G14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 3:
-        hybrid_source_R14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 4:
-        hybrid_source_A10(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
-    elif level == 5:
-        hybrid_source_A14(u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+    """``hybrid_source_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _hybrid_source_of_tag(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, s)
+
+
+def _jac_W_of_tag(level, u, M):
+    """Typing-time stub of :func:`jac_W`."""
+    raise TypeError("_jac_W_of_tag exists in compiled code only (call jac_W)")
+
+
+@overload(_jac_W_of_tag)
+def _jac_W_overload(level, u, M):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, u, M: jac_W_G10(u, M)
+    if code == 1:
+        return lambda level, u, M: jac_W_G13(u, M)
+    if code == 2:
+        return lambda level, u, M: jac_W_G14(u, M)
+    if code == 3:
+        return lambda level, u, M: jac_W_R14(u, M)
+    if code == 4:
+        return lambda level, u, M: jac_W_A10(u, M)
+    if code == 5:
+        return lambda level, u, M: jac_W_A14(u, M)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def jac_W(level, u, M):
-    if level == 0:
-        jac_W_G10(u, M)
-    elif level == 1:
-        jac_W_G13(u, M)
-    elif level == 2:
-        jac_W_G14(u, M)
-    elif level == 3:
-        jac_W_R14(u, M)
-    elif level == 4:
-        jac_W_A10(u, M)
-    elif level == 5:
-        jac_W_A14(u, M)
+    """``jac_W_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _jac_W_of_tag(level, u, M)
+
+
+def _jac_F_of_tag(level, u, M):
+    """Typing-time stub of :func:`jac_F`."""
+    raise TypeError("_jac_F_of_tag exists in compiled code only (call jac_F)")
+
+
+@overload(_jac_F_of_tag)
+def _jac_F_overload(level, u, M):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, u, M: jac_F_G10(u, M)
+    if code == 1:
+        return lambda level, u, M: jac_F_G13(u, M)
+    if code == 2:
+        return lambda level, u, M: jac_F_G14(u, M)
+    if code == 3:
+        return lambda level, u, M: jac_F_R14(u, M)
+    if code == 4:
+        return lambda level, u, M: jac_F_A10(u, M)
+    if code == 5:
+        return lambda level, u, M: jac_F_A14(u, M)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def jac_F(level, u, M):
-    if level == 0:
-        jac_F_G10(u, M)
-    elif level == 1:
-        jac_F_G13(u, M)
-    elif level == 2:
-        jac_F_G14(u, M)
-    elif level == 3:
-        jac_F_R14(u, M)
-    elif level == 4:
-        jac_F_A10(u, M)
-    elif level == 5:
-        jac_F_A14(u, M)
+    """``jac_F_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _jac_F_of_tag(level, u, M)
+
+
+def _wall_face_of_tag(level, u, side, u_w, T_w, chi):
+    """Typing-time stub of :func:`wall_face`."""
+    raise TypeError("_wall_face_of_tag exists in compiled code only (call wall_face)")
+
+
+@overload(_wall_face_of_tag)
+def _wall_face_overload(level, u, side, u_w, T_w, chi):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, u, side, u_w, T_w, chi: wall_face_G10(u, side, u_w, T_w, chi)
+    if code == 1:
+        return lambda level, u, side, u_w, T_w, chi: wall_face_G13(u, side, u_w, T_w, chi)
+    if code == 2:
+        return lambda level, u, side, u_w, T_w, chi: wall_face_G14(u, side, u_w, T_w, chi)
+    if code == 3:
+        return lambda level, u, side, u_w, T_w, chi: wall_face_R14(u, side, u_w, T_w, chi)
+    if code == 4:
+        return lambda level, u, side, u_w, T_w, chi: wall_face_A10(u, side, u_w, T_w, chi)
+    if code == 5:
+        return lambda level, u, side, u_w, T_w, chi: wall_face_A14(u, side, u_w, T_w, chi)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def wall_face(level, u, side, u_w, T_w, chi):
-    if level == 0:
-        return wall_face_G10(u, side, u_w, T_w, chi)
-    elif level == 1:
-        return wall_face_G13(u, side, u_w, T_w, chi)
-    elif level == 2:
-        return wall_face_G14(u, side, u_w, T_w, chi)
-    elif level == 3:
-        return wall_face_R14(u, side, u_w, T_w, chi)
-    elif level == 4:
-        return wall_face_A10(u, side, u_w, T_w, chi)
-    elif level == 5:
-        return wall_face_A14(u, side, u_w, T_w, chi)
-    raise ValueError("unknown level code")
+    """``wall_face_L`` of the level whose tag is ``level`` (compiled per level)."""
+    return _wall_face_of_tag(level, u, side, u_w, T_w, chi)
+
+
+def _homogeneous_rate_of_tag(level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy):
+    """Typing-time stub of :func:`homogeneous_rate`."""
+    raise TypeError("_homogeneous_rate_of_tag exists in compiled code only (call homogeneous_rate)")
+
+
+@overload(_homogeneous_rate_of_tag)
+def _homogeneous_rate_overload(level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy):
+    code = typed_level_code(level)
+    if code == 0:
+        return lambda level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy: homogeneous_rate_G10(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
+    if code == 1:
+        return lambda level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy: homogeneous_rate_G13(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
+    if code == 2:
+        return lambda level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy: homogeneous_rate_G14(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
+    if code == 3:
+        return lambda level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy: homogeneous_rate_R14(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
+    if code == 4:
+        return lambda level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy: homogeneous_rate_A10(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
+    if code == 5:
+        return lambda level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy: homogeneous_rate_A14(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
+    raise TypingError(f"no level has dispatch code {code}")
 
 
 @njit(cache=True, nogil=True)
 def homogeneous_rate(level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy):
-    if level == 0:
-        homogeneous_rate_G10(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
-    elif level == 1:
-        homogeneous_rate_G13(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
-    elif level == 2:
-        homogeneous_rate_G14(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
-    elif level == 3:
-        homogeneous_rate_R14(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
-    elif level == 4:
-        homogeneous_rate_A10(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
-    elif level == 5:
-        homogeneous_rate_A14(y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
+    """``homogeneous_rate_L`` of the level whose tag is ``level`` (compiled per level)."""
+    _homogeneous_rate_of_tag(level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
 
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "90fdc722bebfa71c"
+INPUTS_HASH = "0d1e727e4f2d9615"

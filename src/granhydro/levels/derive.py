@@ -10,8 +10,9 @@ level of the registry (:mod:`.catalogue`) the generator prints, from the symboli
   wall face values ``wall_face_L``;
 - the homogeneous 3-D system: ``homogeneous_rate_L``;
 
-and, once for all levels, the dispatchers (``cons(level, ...)`` etc., an ``if`` chain over
-the registry's dispatch codes) and the constants the scheme needs (``LEVEL_CODES``,
+and, once for all levels, the dispatchers (``cons(level, ...)`` etc., taking a level tag of
+:mod:`.tags` and choosing the level's kernel at typing time, so a kernel compiles only the
+levels it is run with) and the constants the scheme needs (``LEVEL_CODES``,
 ``FIELDS``, ``NFIELDS``, ``ODD_INDEX``, ``SPEED_FACTOR``, ...).  The solvers import only the
 dispatchers, so a new level reaches them by regeneration alone.
 """
@@ -104,13 +105,26 @@ def _homogeneous_kernel(spec: LevelSpec) -> list[str]:
 
 
 def _dispatch(name: str, args: str, levels, returns: bool = False) -> list[str]:
-    out = ["", "", "@njit(cache=True, nogil=True)", f"def {name}(level, {args}):"]
+    """``name(level, ...)``: the level's own kernel, chosen while the caller is typed.
+
+    An ``overload`` of a stub picks ``name_L`` from the tag's type (levels.tags), so a kernel
+    compiled for one level contains only that level's equations; ``name`` itself is a
+    compiled wrapper of the stub, callable from Python too.
+    """
+    stub = f"_{name}_of_tag"
+    ret = "return " if returns else ""
+    out = ["", "", f"def {stub}(level, {args}):",
+           f'    """Typing-time stub of :func:`{name}`."""',
+           f'    raise TypeError("{stub} exists in compiled code only (call {name})")',
+           "", "", f"@overload({stub})", f"def _{name}_overload(level, {args}):",
+           "    code = typed_level_code(level)"]
     for k, spec in enumerate(levels):
-        kw = "if" if k == 0 else "elif"
-        call = f"{name}_{spec.name}({args})"
-        out += [f"    {kw} level == {k}:", f"        {'return ' if returns else ''}{call}"]
-    if returns:
-        out += ['    raise ValueError("unknown level code")']
+        out += [f"    if code == {k}:",
+                f"        return lambda level, {args}: {name}_{spec.name}({args})"]
+    out += ["    raise TypingError(f\"no level has dispatch code {code}\")",
+            "", "", "@njit(cache=True, nogil=True)", f"def {name}(level, {args}):",
+            f'    """``{name}_L`` of the level whose tag is ``level`` (compiled per level)."""',
+            f"    {ret}{stub}(level, {args})"]
     return out
 
 
@@ -129,8 +143,11 @@ def generate_source() -> str:
            "Kernels of every registered level (granhydro.levels.catalogue), from the symbolic",
            "systems of granhydro.levels.symbolic; see granhydro.levels.derive for what each is.",
            '"""', "", "from math import sqrt", "", "import numpy as np",
-           "from numba import njit", "",
-           *sorted({line for s in levels for line in family_of(s).imports}), "",
+           "from numba import njit",
+           "from numba.core.errors import TypingError",
+           "from numba.extending import overload", "",
+           *sorted({line for s in levels for line in family_of(s).imports}
+                   | {"from .tags import typed_level_code"}), "",
            "LEVEL_CODES = {" + ", ".join(f"{s.name!r}: {k}" for k, s in enumerate(levels)) + "}",
            "FIELDS = {"]
     out += [f"    {s.name!r}: {s.fields!r}," for s in levels]

@@ -124,6 +124,14 @@ class LevelSpec:
             raise ParameterError(f"level {self.name} has no generated kernels; run "
                                  "python -m granhydro.derive") from None
 
+    @property
+    def tag(self) -> tuple[int, ...]:
+        """Level tag of the compiled kernels (:mod:`granhydro.levels.tags`): they compile
+        and load this level's equations only."""
+        from .tags import level_tag
+
+        return level_tag(self.code)
+
     def own_solver(self, which: str = "homogeneous"):
         """The function named by ``homogeneous_solver`` or ``critical_solver``."""
         import importlib

@@ -9,7 +9,7 @@ interpolation errors at the midpoints of the edges along e and along 1/St.
 from math import nan
 
 #: per level: table.table_key of the kernels and analysis the entries came from
-KEYS = {'G13': 'cfdc728b6857d03e', 'G14': '1de39420faa88d78'}
+KEYS = {'G13': '5eebb1fb30d12e57', 'G14': '4226dd32018aaf9b'}
 TABLE = {
     ('G13', 'linear', 'none'): (
       (

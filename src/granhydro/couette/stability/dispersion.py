@@ -73,7 +73,7 @@ def _complex_steppable(level: str) -> bool:
 
 def _G_real(level: str, u, uy, v_x: float, inv_tau: float, e: float, second: bool, g0: float):
     """:func:`_G` on the compiled kernels (real arithmetic)."""
-    code = get_level(level).code
+    code = get_level(level).tag
     nf = len(u)
     M, D, S = np.zeros((nf, nf)), np.zeros((nf, nf)), np.zeros(nf)
     gen.jac_W(code, u, M)

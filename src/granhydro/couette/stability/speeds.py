@@ -87,7 +87,7 @@ def transport_jacobian(level: str, U) -> np.ndarray:
     single = U.ndim == 1
     Ub = np.ascontiguousarray(U.reshape(spec.nf, -1))
     out = np.empty((Ub.shape[1], spec.nf, spec.nf))
-    _transport_matrices(spec.code, Ub, out)
+    _transport_matrices(spec.tag, Ub, out)
     return out[0] if single else out
 
 
