@@ -132,7 +132,7 @@ def _command(args, env=None, repeat=3):
     for _ in range(repeat):
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "granhydro.cli", *args], check=True,
+        subprocess.run([sys.executable, "-m", "granhydro.cli", *args, "--overwrite"], check=True,
                        capture_output=True, env=env)
         wall = time.perf_counter() - t0
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -37,8 +37,9 @@ _CODES: dict[tuple[str, str], tuple[tuple[int, ...], bool]] = {}
 
 
 def level_tag(model: str, sources: str) -> tuple[tuple[int, ...], bool]:
-    """Level tag of the level's kernels (granhydro.levels.tags) and the ``second`` flag, validated as in
-    :func:`level_spec` (the valid pairs are remembered: this is on every state's path)."""
+    """Level tag of the level's kernels (granhydro.levels.tags) and the ``second`` flag,
+    validated as in :func:`level_spec` (the valid pairs are remembered: this is on every
+    state's path)."""
     try:
         return _CODES[(model, sources)]
     except (KeyError, TypeError):

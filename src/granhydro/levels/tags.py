@@ -16,13 +16,14 @@ the tuple's length) for the per-level constant arrays (``SPEED_FACTOR[code]`` ..
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, types
 from numba.core.errors import TypingError
 
 
 def level_tag(code: int) -> tuple[int, ...]:
     """The tag of dispatch code ``code``: a tuple of ``code + 1`` zeros."""
-    if int(code) != code or code < 0:
+    if isinstance(code, bool) or not isinstance(code, (int, np.integer)) or code < 0:
         raise ValueError(f"level code must be a non-negative integer, got {code!r}")
     return (0,) * (int(code) + 1)
 
