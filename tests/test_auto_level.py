@@ -197,7 +197,7 @@ def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     """A rarefied suspension (H = 5 lambda) where the moment levels differ by over 20 %: at
     accuracy 0.2 the ladder escalates to the DSMC (500 particles, a short average); the
     stored run is the particle run, its estimate the relative standard error of centre T*
-    stored with it (errors/T_star), and it starts from R14's centre temperature."""
+    stored with it (errors/T_star), and it starts from R14's profile (warm start)."""
     import h5py
     import numpy as np
 
@@ -218,6 +218,9 @@ def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     assert all(r["difference"] > 0.2 for r in me["levels"][1:3])
     with h5py.File(out, "r") as f:
         err = float(np.mean(f["errors/T_star"][()][[4, 5]]))
+        dpar = json.loads(f.attrs["dsmc"])["params"]
+    # warm-started from R14's stored profile, with the case's explicit transient
+    assert dpar["start"] == "profile" and dpar["t_transient"] == 20.0
     T = me["levels"][-1]["centre"]["T_star"]
     assert me["estimate"] == pytest.approx(err / T, rel=1e-12) and me["estimate"] < 0.2
     runs = me["levels"][-1]["runs"]        # the pilot averages a quarter of t_average

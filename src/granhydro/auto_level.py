@@ -9,8 +9,10 @@ ladder stops at the first pair of consecutive levels that agree within ``model.a
 on all four (relative to the higher level); the higher level of that pair is chosen and the
 largest relative difference of the pair is the estimated model error.  If the top moment
 level still disagrees, the case escalates to the particle solver (the Couette DSMC of
-:mod:`granhydro.dsmc.couette`, started at the best moment level's centre temperature); its
-estimated error is the standard error of its centre T*.  The DSMC has no incremental
+:mod:`granhydro.dsmc.couette`, warm-started from the best moment level's stored profiles of
+rho, u_x and P, :class:`granhydro.dsmc.couette.InitialProfile`, with the short warm-start
+transient unless the case gives ``dsmc.t_transient``); its estimated error is the standard
+error of its centre T*.  The DSMC has no incremental
 averaging, so its average is sized from the requested error in two steps: a pilot averages a
 quarter (:data:`PILOT_FRACTION`) of the case's ``dsmc.t_average``; if the standard error of
 its centre T* is above the accuracy, or it has fewer than :data:`MIN_BLOCKS` blocks, the
@@ -234,14 +236,17 @@ def run_auto(case, out: str | Path, *, progress=False, measure=None, dsmc=None):
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.auto-", dir=out.parent))
     summaries: dict[str, object] = {}
+    last_ok: list[str] = []
     try:
         def run_level(level: str) -> dict:
             path = tmp / f"{level}.h5"
             summaries[level] = moments_run(_level_case(case, level), path, progress=progress)
-            return centre_values(load_run(path))
+            vals = centre_values(load_run(path))
+            last_ok[:] = [level]     # the level climb passes to the DSMC as ``best``
+            return vals
 
         def run_dsmc(best: dict | None):
-            from .dsmc.couette import run_case as dsmc_run
+            from .dsmc.couette import InitialProfile, run_case as dsmc_run
 
             d = dict(case.dsmc or {})
             T0 = best["T_star"] if best and math.isfinite(best["T_star"]) else case.T_star
@@ -249,6 +254,10 @@ def run_auto(case, out: str | Path, *, progress=False, measure=None, dsmc=None):
             if (case.raw.get("model") or {}).get("g0") is None:
                 model = dataclasses.replace(model, g0=1.0)   # the DSMC is dilute (case.py)
             path = tmp / f"{DSMC}.h5"
+            # warm start from the best moment level's stored profile (its steady solution)
+            prof = None
+            if best is not None and last_ok and (tmp / f"{last_ok[0]}.h5").exists():
+                prof = InitialProfile.from_run(tmp / f"{last_ok[0]}.h5")
             t_avg = PILOT_FRACTION * float(d.get("t_average", 1000.0))
             runs: list[dict] = []
             for attempt in range(2):
@@ -258,7 +267,8 @@ def run_auto(case, out: str | Path, *, progress=False, measure=None, dsmc=None):
                 with warnings.catch_warnings():
                     if attempt == 0:   # the pilot's few blocks are judged below
                         warnings.simplefilter("ignore", RuntimeWarning)
-                    res = dsmc_run(dcase, dcase.model, path, progress=progress)
+                    res = dsmc_run(dcase, dcase.model, path, progress=progress,
+                                   initial_profile=prof)
                 summaries[DSMC] = res
                 vals, err = _dsmc_centre_error(path)
                 nb, tau = int(res.diagnostics["n_blocks"]), float(res.diagnostics["tau_int"])

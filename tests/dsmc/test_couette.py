@@ -387,3 +387,82 @@ def test_cli_shear_dsmc_quench_exits_2(capsys):
                        "200", "--t-average", "100", "--no-enskog"])
     assert rc == 2
     assert "quenches" in capsys.readouterr().err
+
+
+# ---- warm start from a moment profile (issue 12) -------------------------------------------
+def _profile(H, M=12):
+    """A smooth, sheared, anisotropic profile on M cell centres."""
+    y = -0.5 * H + (np.arange(M) + 0.5) * H / M
+    s = y / (0.5 * H)
+    rho = 1.0 + 0.6 * s ** 2
+    T = 150.0 - 80.0 * s ** 2
+    return dc.InitialProfile(y=y, rho=rho, u_x=G * y + 3.0 * s ** 3,
+                             P_xx=rho * 1.3 * T, P_yy=rho * 0.8 * T, P_zz=rho * 0.9 * T,
+                             P_xy=-rho * 0.3 * T)
+
+
+def test_warm_start_sampler_reproduces_the_requested_moments():
+    """Positions follow rho(y) (bin counts against the quadrature of the interpolated rho,
+    within 5 binomial sigma), and in each of 8 bins the sample mean velocity and the sample
+    covariance equal the requested u_x e_x and P/rho averaged over the bin's particles within
+    5 standard errors computed from the bin's count."""
+    from scipy.integrate import quad
+
+    H = 4 * LAM
+    p = _profile(H)
+    N = 200_000
+    y, v = dc.sample_profile(p, H, N, np.random.default_rng(5))
+    assert y.shape == (N,) and v.shape == (N, 3)
+    assert np.all(np.abs(y) <= H / 2)
+    edges = np.linspace(-H / 2, H / 2, 9)
+    f = lambda x: np.interp(x, p.y, p.rho)
+    total = quad(f, -H / 2, H / 2, points=p.y, limit=200)[0]
+    counts = np.histogram(y, edges)[0]
+    for k in range(8):
+        pk = quad(f, edges[k], edges[k + 1], points=p.y, limit=200)[0] / total
+        assert abs(counts[k] - N * pk) < 5 * math.sqrt(N * pk * (1 - pk)) + 1
+        sel = (y >= edges[k]) & (y < edges[k + 1])
+        nb, yb, vb = sel.sum(), y[sel], v[sel]
+        T = {c: np.interp(yb, p.y, getattr(p, f"P_{c}") / p.rho) for c in ("xx", "yy", "zz", "xy")}
+        want_mean = np.array([np.interp(yb, p.y, p.u_x).mean(), 0.0, 0.0])
+        C = vb - np.stack([np.interp(yb, p.y, p.u_x), 0 * yb, 0 * yb], 1)
+        for a in range(3):
+            se = math.sqrt(np.mean(T[("xx", "yy", "zz")[a]]) / nb)
+            assert abs(vb[:, a].mean() - want_mean[a]) < 5 * se
+        cov = C.T @ C / nb
+        Tm = np.array([[T["xx"].mean(), T["xy"].mean(), 0], [T["xy"].mean(), T["yy"].mean(), 0],
+                       [0, 0, T["zz"].mean()]])
+        d = np.diag(Tm)
+        se = np.sqrt((np.outer(d, d) + Tm ** 2) / nb)
+        assert np.all(np.abs(cov - Tm) < 5 * se)
+    # no mean c_y or c_z at all (removed, as for the uniform start)
+    assert abs(v[:, 1].mean()) < 1e-9 and abs(v[:, 2].mean()) < 1e-9
+
+
+def test_warm_start_bad_profile_names_the_problem():
+    H = 4 * LAM
+    p = _profile(H)
+    with pytest.raises(ParameterError, match="positive definite"):
+        _run(initial_profile=dataclasses.replace(p, P_xy=10 * p.P_xx))
+    with pytest.raises(ParameterError, match="rho"):
+        _run(initial_profile=dataclasses.replace(p, rho=-p.rho))
+    with pytest.raises(ParameterError, match="misses .*P_zz"):
+        _run(initial_profile={k: getattr(p, k) for k in ("y", "rho", "u_x", "P_xx", "P_yy",
+                                                         "P_xy")})
+
+
+def test_warm_start_from_a_steady_dsmc_state_stays_there():
+    """Started from the time-averaged profiles of a converged run, a second run with a
+    transient of the default warm_transient (at least a few collision times) averages to the
+    same channel temperature within errors (+1 %), and keeps the mass n H exactly."""
+    base = dict(t_average=150.0, n_particles=1500)
+    ref = _run(t_transient=60.0, seed=2, **base)
+    prof = {k: ref.fields[k] for k in dc.PROFILE_KEYS} | {"y": ref.y}
+    t_w = dc.warm_transient(dc.InitialProfile.from_mapping(prof), PHI, 4 * LAM)
+    assert t_w >= dc.WARM_MIN_COLLISION_TIMES * 1.0
+    warm = _run(initial_profile=prof, t_transient=None, seed=3, **base)
+    assert warm.params["t_transient"] == pytest.approx(t_w) and warm.params["start"] == "profile"
+    T, Te = warm.diagnostics["mean_T_star"], warm.diagnostics["mean_T_star_err"]
+    Tr, Tre = ref.diagnostics["mean_T_star"], ref.diagnostics["mean_T_star_err"]
+    assert abs(T - Tr) < 4 * math.hypot(Te, Tre) + 0.01 * Tr
+    assert warm.diagnostics["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)

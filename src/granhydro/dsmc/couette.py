@@ -84,6 +84,13 @@ FIELDS = get_level("G14").fields
 #: wall kinds of the kernel (the package's one boundary-condition enumeration)
 _BC_CODES = {"specular": BC_SPECULAR, "maxwell": BC_MAXWELL, "periodic": BC_PERIODIC}
 MIN_PARTICLES = 100
+#: default transient (1/gamma_dot) of the uniform start
+UNIFORM_TRANSIENT = 200.0
+#: default transient (1/gamma_dot) of a warm start from a moment profile (docs/dsmc.md,
+#: "Warm start": measured time to the steady band; see :func:`warm_transient`)
+WARM_TRANSIENT = 50.0
+#: a warm start still discards at least this many of the longest local collision times
+WARM_MIN_COLLISION_TIMES = 5.0
 _GAMMA = units.GAMMA_DOT_REDUCED
 _SIGMA = 1.0
 #: components of the collisional (virial) stress, in the kernel's order
@@ -173,6 +180,159 @@ def fields_from_sums(S: np.ndarray, y: np.ndarray, n_ref: float, gamma_dot: floa
 
 
 # ------------------------------------------------------------------------------------
+# warm start
+# ------------------------------------------------------------------------------------
+#: the profile fields an initial profile needs (cell-centre values)
+PROFILE_KEYS = ("rho", "u_x", "P_xx", "P_yy", "P_zz", "P_xy")
+
+
+@dataclass
+class InitialProfile:
+    """An initial state for :func:`run_couette`: moment profiles on points ``y``.
+
+    Attributes
+    ----------
+    y : ndarray, shape (M,)
+        Increasing positions (cell centres of the moment grid, ``sigma``); values beyond the
+        first and last point are held constant up to the walls.
+    rho, u_x, P_xx, P_yy, P_zz, P_xy : ndarray, shape (M,)
+        Density (only its shape matters: the particles keep the channel's mean ``n``), mean
+        velocity and kinetic stress in the units of the DSMC output (``P/rho`` in
+        ``(gamma_dot sigma/2)^2``); ``P_xz = P_yz = 0``.
+    """
+
+    y: np.ndarray
+    rho: np.ndarray
+    u_x: np.ndarray
+    P_xx: np.ndarray
+    P_yy: np.ndarray
+    P_zz: np.ndarray
+    P_xy: np.ndarray
+
+    @classmethod
+    def from_mapping(cls, d) -> "InitialProfile":
+        """From a dict (or any mapping) with ``y`` and :data:`PROFILE_KEYS`."""
+        missing = [k for k in ("y",) + PROFILE_KEYS if k not in d]
+        if missing:
+            raise ParameterError(f"initial_profile misses {', '.join(missing)} (needs y and "
+                                 f"{', '.join(PROFILE_KEYS)})")
+        return cls(**{k: np.asarray(d[k], dtype=float) for k in ("y",) + PROFILE_KEYS})
+
+    @classmethod
+    def from_run(cls, run) -> "InitialProfile":
+        """The last stored profile of a run (:func:`granhydro.results.load_run` result or
+        path), e.g. a steady moment solution."""
+        from ..results import load_run
+
+        if not hasattr(run, "data"):
+            run = load_run(run)
+        last = run.last()
+        missing = [k for k in PROFILE_KEYS if k not in last]
+        if missing:
+            raise ParameterError(f"{run.path}: the run stores no {', '.join(missing)}; a warm "
+                                 "start needs " + ", ".join(PROFILE_KEYS))
+        return cls(y=np.asarray(run.y, dtype=float),
+                   **{k: np.asarray(last[k], dtype=float) for k in PROFILE_KEYS})
+
+    def check(self) -> "InitialProfile":
+        """Shapes, finiteness, increasing ``y``, ``rho > 0`` and a positive-definite ``P``."""
+        M = self.y.size
+        if M < 1 or self.y.ndim != 1:
+            raise ParameterError("initial_profile.y must be a 1-D array of positions")
+        for k in PROFILE_KEYS:
+            a = getattr(self, k)
+            if a.shape != (M,):
+                raise ParameterError(f"initial_profile.{k} has shape {a.shape}, y has ({M},)")
+            if not np.all(np.isfinite(a)):
+                raise ParameterError(f"initial_profile.{k} is not finite everywhere")
+        if M > 1 and not np.all(np.diff(self.y) > 0):
+            raise ParameterError("initial_profile.y must increase strictly")
+        if not np.all(self.rho > 0):
+            raise ParameterError("initial_profile.rho must be > 0 everywhere")
+        Txx, Tyy, Tzz = self.P_xx / self.rho, self.P_yy / self.rho, self.P_zz / self.rho
+        Txy = self.P_xy / self.rho
+        if not (np.all(Txx > 0) and np.all(Tzz > 0) and np.all(Txx * Tyy - Txy ** 2 > 0)):
+            raise ParameterError("initial_profile: P is not positive definite everywhere")
+        return self
+
+
+def _as_profile(p) -> InitialProfile:
+    if isinstance(p, InitialProfile):
+        return p.check()
+    if hasattr(p, "keys"):
+        return InitialProfile.from_mapping(p).check()
+    raise ParameterError(f"initial_profile must be an InitialProfile or a dict of arrays, got "
+                         f"{type(p).__name__}")
+
+
+def warm_transient(profile: InitialProfile, phi: float, H: float) -> float:
+    """Default transient (``1/gamma_dot``) of a warm start: :data:`WARM_TRANSIENT`, but at
+    least :data:`WARM_MIN_COLLISION_TIMES` of the longest local collision time of the profile,
+    ``gamma_dot/nu`` with the hard-sphere rate ``nu = 4 n sigma^2 sqrt(pi T)`` (``n`` the local
+    number density: the profile's ``rho`` scaled to the mean ``6 phi/pi``)."""
+    p = profile
+    n_mean = units.number_density(phi)
+    if p.y.size > 1:
+        w = np.interp(np.linspace(-0.5 * H, 0.5 * H, 1025), p.y, p.rho).mean()
+    else:
+        w = float(p.rho[0])
+    n_loc = n_mean * p.rho / w
+    T = (p.P_xx + p.P_yy + p.P_zz) / (3.0 * p.rho)
+    nu = 4.0 * n_loc * _SIGMA ** 2 * np.sqrt(math.pi * T)
+    t_coll = float(np.max(_GAMMA / nu))
+    return max(WARM_TRANSIENT, WARM_MIN_COLLISION_TIMES * t_coll)
+
+
+def sample_profile(profile: InitialProfile, H: float, n_particles: int,
+                   rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Particles distributed like a moment profile (the warm start of :func:`run_couette`).
+
+    Positions: density proportional to ``rho(y)`` (linear interpolation between the points,
+    constant beyond them), sampled by inverting its cumulative integral on a fine grid at
+    stratified uniform numbers ``(i + U_i)/N``.  Velocities: Gaussian with mean ``u_x(y) e_x``
+    and covariance ``P(y)/rho(y)`` (interpolated to the particle), ``c = u + L z`` with ``L``
+    the Cholesky factor of the 3x3 tensor (``P_xz = P_yz = 0``) and ``z`` standard normal; the
+    particle mean of ``L z`` is removed (as for the uniform start: no mean ``c_y``, which the
+    Lees–Edwards cell would conserve forever).
+
+    Returns
+    -------
+    y : ndarray (N,), v : ndarray (N, 3)
+    """
+    N = int(n_particles)
+    M = max(2048, 16 * profile.y.size)
+    yg = np.linspace(-0.5 * H, 0.5 * H, M + 1)
+    rg = np.interp(yg, profile.y, profile.rho)
+    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (rg[1:] + rg[:-1]) * np.diff(yg))])
+    cdf /= cdf[-1]
+    u = (np.arange(N) + rng.random(N)) / N
+    # exact inverse of the piecewise-quadratic cumulative integral within each fine interval
+    j = np.clip(np.searchsorted(cdf, u, side="right") - 1, 0, M - 1)
+    h = yg[1] - yg[0]
+    a0, a1 = rg[j], rg[j + 1]
+    total = 0.5 * (rg[1:] + rg[:-1]).sum() * h
+    need = (u - cdf[j]) * total          # area to cover inside interval j
+    slope = (a1 - a0) / h
+    # root of a0 s + slope s^2/2 = need in the cancellation-free form
+    s = 2.0 * need / (a0 + np.sqrt(np.maximum(a0 * a0 + 2.0 * slope * need, 0.0)))
+    y = np.clip(yg[j] + np.clip(s, 0.0, h), -0.5 * H, 0.5 * H)
+    Txx = np.interp(y, profile.y, profile.P_xx / profile.rho)
+    Tyy = np.interp(y, profile.y, profile.P_yy / profile.rho)
+    Tzz = np.interp(y, profile.y, profile.P_zz / profile.rho)
+    Txy = np.interp(y, profile.y, profile.P_xy / profile.rho)
+    l11 = np.sqrt(Txx)
+    l21 = Txy / l11
+    l22 = np.sqrt(np.maximum(Tyy - l21 * l21, 0.0))
+    l33 = np.sqrt(Tzz)
+    z = rng.standard_normal((N, 3))
+    noise = np.stack([l11 * z[:, 0], l21 * z[:, 0] + l22 * z[:, 1], l33 * z[:, 2]], axis=1)
+    noise -= noise.mean(axis=0)
+    v = noise
+    v[:, 0] += np.interp(y, profile.y, profile.u_x)
+    return y, v
+
+
+# ------------------------------------------------------------------------------------
 # driver
 # ------------------------------------------------------------------------------------
 @dataclass
@@ -249,9 +409,10 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 walls: str = "specular", chi: float = 1.0, T_w_star: float = 1.0,
                 wall_speed: float | None = None, initial_slope: float | None = None,
                 T0_star: float = 100.0, n_particles: int = 20000, dt: float = 0.02,
-                t_transient: float = 200.0, t_average: float = 1000.0, seed: int = 0,
+                t_transient: float | None = None, t_average: float = 1000.0, seed: int = 0,
                 enskog: bool = False, enskog_u_time: float = 20.0,
-                on_unsteady: str = "raise", progress: bool = False) -> CouetteDSMCResult:
+                on_unsteady: str = "raise", progress: bool = False,
+                initial_profile: InitialProfile | dict | None = None) -> CouetteDSMCResult:
     """DSMC of plane Couette flow (or Lees–Edwards uniform shear) of docs/theory.md §1, docs/couette.md.
 
     Parameters
@@ -276,11 +437,13 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     initial_slope : float, optional
         Initial mean velocity ``u_x = initial_slope * y``; default ``gamma_dot``.
     T0_star : float
-        Initial Maxwellian temperature.
+        Initial Maxwellian temperature (uniform start; unused with ``initial_profile``).
     n_particles : int
         Simulated particles (>= 100).
     dt, t_transient, t_average : float
-        Step, discarded transient and averaging time in ``1/gamma_dot``.
+        Step, discarded transient and averaging time in ``1/gamma_dot``.  ``t_transient``
+        defaults to :data:`UNIFORM_TRANSIENT` (uniform start) or :func:`warm_transient`
+        (``initial_profile`` given).
     seed : int
         Seed of the PCG64 generator driving the run (reproducible).
     enskog : bool
@@ -298,6 +461,11 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         What to do if the averaging window shows a trend.
     progress : bool
         tqdm progress bar.
+    initial_profile : InitialProfile or dict, optional
+        Warm start from moment profiles (e.g. a steady moment solution,
+        :meth:`InitialProfile.from_run`): particles sampled by :func:`sample_profile`
+        instead of the uniform Maxwellian at ``T0_star`` about ``u_x = initial_slope y``.
+        ``None`` (default): the uniform start, bit-for-bit unchanged.
 
     Returns
     -------
@@ -320,7 +488,12 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     T_w_star = check_range("T_w_star", T_w_star, 0.0, None)
     T0_star = check_range("T0_star", T0_star, 0.0, None)
     dt = check_range("dt", dt, 0.0, None)
-    check_range("t_transient", t_transient, 0.0, None, lo_open=False)
+    if initial_profile is not None:
+        initial_profile = _as_profile(initial_profile)
+    if t_transient is None:
+        t_transient = (UNIFORM_TRANSIENT if initial_profile is None else
+                       warm_transient(initial_profile, phi, H))
+    t_transient = check_range("t_transient", t_transient, 0.0, None, lo_open=False)
     t_average = check_range("t_average", t_average, 0.0, None)
     if isinstance(n_cells, bool) or int(n_cells) != n_cells or n_cells < 1:
         raise ParameterError(f"n_cells = {n_cells!r} must be an integer >= 1")
@@ -352,13 +525,18 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     n_ref = n * n_cells / N           # density of one particle per cell
 
     rng = np.random.default_rng(seed)
-    # stratified uniform positions (mean y ~ H N^-3/2) and a zero-mean Maxwellian about
-    # u = slope * y: an initial mean c_y would be conserved forever in the Lees–Edwards cell
-    # and wind the particles through the shifted boundary (spurious x-momentum)
-    y = -0.5 * H + H * (np.arange(N) + rng.random(N)) / N
-    v = rng.standard_normal((N, 3)) * math.sqrt(T0_star * u2)
-    v -= v.mean(axis=0)
-    v[:, 0] += slope * y
+    if initial_profile is None:
+        # stratified uniform positions (mean y ~ H N^-3/2) and a zero-mean Maxwellian about
+        # u = slope * y: an initial mean c_y would be conserved forever in the Lees–Edwards
+        # cell and wind the particles through the shifted boundary (spurious x-momentum)
+        y = -0.5 * H + H * (np.arange(N) + rng.random(N)) / N
+        v = rng.standard_normal((N, 3)) * math.sqrt(T0_star * u2)
+        v -= v.mean(axis=0)
+        v[:, 0] += slope * y
+        u_start = slope * yc
+    else:
+        y, v = sample_profile(initial_profile, H, N, rng)
+        u_start = np.interp(yc, initial_profile.y, initial_profile.u_x)
     p0 = v.sum(axis=0) / N
     h = dt / _GAMMA
     n_tr = int(round(t_transient / dt))
@@ -375,8 +553,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     # Enskog shift: running average of the cell-mean c_x (start: the initial profile)
     prof_A = np.zeros((n_cells, 2))
     prof_A[:, 0] = N / n_cells
-    prof_A[:, 1] = prof_A[:, 0] * slope * yc
-    prof_U = slope * yc
+    prof_A[:, 1] = prof_A[:, 0] * u_start
+    prof_U = u_start.copy()
     lam = min(1.0, dt / enskog_u_time)
     pc_sub = np.zeros((n_sub if enskog else 1, n_cells if enskog else 1, N_COLL))
     pc_tr = np.zeros((1, N_COLL))
@@ -478,6 +656,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     params = dict(e=e, St=St, phi=phi, H=H, N=n_cells, walls=walls, chi=chi, T_w_star=T_w_star,
                   wall_speed=uw, initial_slope=slope, T0_star=T0_star, n_particles=N, dt=dt,
                   t_transient=t_transient, t_average=n_av * dt, seed=seed, enskog=enskog)
+    if initial_profile is not None:
+        params["start"] = "profile"
     if enskog:
         params["enskog_u_time"] = enskog_u_time
     diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
@@ -527,7 +707,8 @@ def _finite(obj):
     return obj
 
 
-def run_case(case, model, out: str | Path, progress: bool = False) -> CouetteDSMCResult:
+def run_case(case, model, out: str | Path, progress: bool = False,
+             initial_profile: InitialProfile | dict | None = None) -> CouetteDSMCResult:
     """Run a case file with ``solver.method = "dsmc"`` and write the moment solver's layout.
 
     Called by ``granhydro run CASE.toml``.  The HDF5 file (:class:`granhydro.results.RunWriter`)
@@ -555,6 +736,9 @@ def run_case(case, model, out: str | Path, progress: bool = False) -> CouetteDSM
         HDF5 file.
     progress : bool
         Progress bar.
+    initial_profile : InitialProfile or dict, optional
+        Warm start (:func:`run_couette`); the transient is then ``dsmc.t_transient`` if the
+        case file gives it, else :func:`warm_transient`.
 
     Returns
     -------
@@ -569,8 +753,12 @@ def run_case(case, model, out: str | Path, progress: bool = False) -> CouetteDSM
                              f"model.g0 = {model.g0:g}: set model.g0 = 1 or leave it out")
     kw = dict(walls=walls, chi=model.chi, T_w_star=model.T_w_star, T0_star=case.T_star,
               n_particles=int(d.get("n_particles", 20000)), dt=float(d.get("dt", 0.02)),
-              t_transient=float(d.get("t_transient", 200.0)),
+              t_transient=float(d.get("t_transient", UNIFORM_TRANSIENT)),
               t_average=float(d.get("t_average", 1000.0)), seed=int(d.get("seed", 0)))
+    if initial_profile is not None:
+        given = (case.raw.get("dsmc") or {}).get("t_transient")
+        kw["t_transient"] = None if given is None else float(given)
+        kw["initial_profile"] = initial_profile
     from ..resources import check_particles
 
     check_particles(kw["n_particles"], "dsmc.n_particles")
