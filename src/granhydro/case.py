@@ -47,8 +47,14 @@ A case file selects the scene and nothing more than it needs::
     n_particles = 20000     # simulated particles
     dt = 0.02               # time step, 1/gamma_dot
     t_transient = 200.0     # discarded transient, 1/gamma_dot
-    t_average = 1000.0      # averaging time, 1/gamma_dot
+    t_average = 1000.0      # averaging time, 1/gamma_dot (with target_error: the first chunk)
     seed = 0                # random seed
+    target_error = 0.01     # optional: average in chunks until the relative standard error of
+                            # the centre T* is <= this, in (0, 1) (granhydro.dsmc.couette)
+    t_average_max = 16000.0 # optional, with target_error: cap of the averaging time (>=
+                            # t_average; default 16 t_average)
+    replicas = 1            # independent replicas (seeds seed, seed+1, ...) run in parallel
+                            # processes and combined, integer in [1, 64]
 """
 
 from __future__ import annotations
@@ -84,7 +90,8 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
     "output": {"file": ((str,), None)},
     "solver": {"method": ((str,), "moments")},
     "dsmc": {"n_particles": ((int,), 20000), "dt": (_NUM, 0.02), "t_transient": (_NUM, 200.0),
-             "t_average": (_NUM, 1000.0), "seed": ((int,), 0)},
+             "t_average": (_NUM, 1000.0), "seed": ((int,), 0), "target_error": (_NUM, None),
+             "t_average_max": (_NUM, None), "replicas": ((int,), 1)},
 }
 METHODS = ("moments", "dsmc")
 #: ``model.level`` that chooses the level by accuracy (granhydro.auto_level)
@@ -279,6 +286,7 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
     if "dsmc" in raw and method != "dsmc" and not auto:
         raise CaseFileError("a [dsmc] table needs 'solver.method' = \"dsmc\" (or model.level "
                             "= \"auto\", which may escalate to the DSMC)")
+    _check_dsmc(c["dsmc"])
     case = Case(model=model, T_star=float(c["initial"]["T_star"]), t_end=float(run["t_end"]),
                 interval=float(run["interval"]), tolerance=float(run["tolerance"]),
                 output=out_path, source=source, raw=raw, method=method, dsmc=dict(c["dsmc"]),
@@ -286,6 +294,32 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
     if auto:
         check_case(case)
     return case
+
+
+#: largest ``dsmc.replicas``
+MAX_REPLICAS = 64
+
+
+def _check_dsmc(d: dict) -> None:
+    """Ranges of the incremental-averaging and replica keys of [dsmc] (errors name the key
+    and its range; the other keys are range-checked by the DSMC itself)."""
+    te = d["target_error"]
+    if te is not None and not (math.isfinite(te) and 0.0 < te < 1.0):
+        raise CaseFileError(f"'dsmc.target_error' = {te!r} must be a relative standard error in "
+                            "the open range (0, 1), e.g. 0.01")
+    tm = d["t_average_max"]
+    if tm is not None:
+        if te is None:
+            raise CaseFileError("'dsmc.t_average_max' caps the incremental averaging: it needs "
+                                "'dsmc.target_error'")
+        ta = d["t_average"]
+        if not (math.isfinite(tm) and tm > 0 and tm >= ta):
+            raise CaseFileError(f"'dsmc.t_average_max' = {tm!r} must be a finite number in the "
+                                f"range [dsmc.t_average = {ta:g}, inf)")
+    k = d["replicas"]
+    if not 1 <= k <= MAX_REPLICAS:
+        raise CaseFileError(f"'dsmc.replicas' = {k!r} must be an integer in the range "
+                            f"[1, {MAX_REPLICAS}]")
 
 
 def read_toml(path: str | Path) -> dict:

@@ -466,3 +466,97 @@ def test_warm_start_from_a_steady_dsmc_state_stays_there():
     Tr, Tre = ref.diagnostics["mean_T_star"], ref.diagnostics["mean_T_star_err"]
     assert abs(T - Tr) < 4 * math.hypot(Te, Tre) + 0.01 * Tr
     assert warm.diagnostics["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
+
+
+# ---- incremental averaging to a requested standard error (issue 12) ------------------------
+#: a dry channel between thermal walls: short autocorrelation time (~1.4/gamma_dot), so 100/
+#: gamma_dot give >= 8 blocks
+_THERMAL = dict(St=math.inf, walls="maxwell", T_w_star=200.0, T0_star=200.0, dt=0.1)
+
+def _centre_rel_err(r):
+    c = dc.centre_cells(r.y.size)
+    return float(np.mean(r.errors["T_star"][c]) / np.mean(r.fields["T_star"][c]))
+
+
+def test_target_met_by_the_first_chunk_is_the_plain_run_bit_for_bit():
+    """A target the first chunk already meets stops there: the profiles and errors equal those
+    of the run without target_error bit-for-bit, and the recorded chunk error is the stored
+    relative error of the centre T*."""
+    a = _run(t_average=100.0, seed=4, **_THERMAL)
+    b = _run(t_average=100.0, seed=4, target_error=0.5, **_THERMAL)
+    for k in list(dc.FIELDS) + ["T_star"]:
+        np.testing.assert_array_equal(a.fields[k], b.fields[k])
+        np.testing.assert_array_equal(a.errors[k], b.errors[k])
+    ch = b.diagnostics["chunks"]
+    assert len(ch) == 1 and b.diagnostics["target_met"]
+    assert ch[0]["standard_error"] == pytest.approx(_centre_rel_err(a), rel=1e-12)
+
+
+def test_target_error_stops_at_the_inverse_square_root_time():
+    """Halving the error of a 100/gamma_dot average needs about 4x the time (error ~ t^-1/2):
+    the run with target_error = err0/2 (same seed, so the same first chunk) stops with the
+    stored error <= target at a total time 1.1 t0 (err0/target)^2 or, after a second
+    prediction, somewhat more; err sqrt(t) is constant within the scatter of block error
+    estimates (factor 1.6 for >= 8 blocks).  The sub-block merges keep the mass n H exact."""
+    t0 = 100.0
+    a = _run(t_average=t0, seed=6, **_THERMAL)
+    e0 = _centre_rel_err(a)
+    assert a.diagnostics["n_blocks"] >= 8
+    target = e0 / 2
+    b = _run(t_average=t0, seed=6, target_error=target, t_average_max=40 * t0, **_THERMAL)
+    e1, t1 = _centre_rel_err(b), b.params["t_average"]
+    assert b.diagnostics["target_met"] and e1 <= target
+    assert b.diagnostics["chunks"][-1]["standard_error"] == pytest.approx(e1, rel=1e-12)
+    assert b.diagnostics["chunks"][0]["standard_error"] == pytest.approx(e0, rel=1e-12)
+    assert 4.4 * t0 * 0.99 <= t1 < 16 * t0
+    assert 1 / 1.6 < (e1 * math.sqrt(t1)) / (e0 * math.sqrt(t0)) < 1.6
+    assert b.diagnostics["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
+    assert b.T_series.size == round((b.params["t_transient"] + t1) / 0.1)
+
+
+def test_target_error_cap_warns_and_says_so():
+    """An unreachable target stops at t_average_max (rounded up to a whole sub-block) with a
+    RuntimeWarning naming the target, and diagnostics say it was not met."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        r = dc.run_couette(0.9, 5.0, PHI, 4 * LAM, 8, n_particles=1000, dt=0.05,
+                           t_transient=20.0, t_average=50.0, seed=1, T0_star=200.0,
+                           on_unsteady="return", target_error=1e-4, t_average_max=120.0)
+    assert any("target_error = 0.0001 not reached" in str(w.message) for w in rec)
+    assert not r.diagnostics["target_met"]
+    assert 120.0 - 1e-9 <= r.params["t_average"] <= 1.05 * 120.0
+    with pytest.raises(ParameterError, match="target_error"):
+        _run(target_error=1.5)
+    with pytest.raises(ParameterError, match="t_average_max"):
+        _run(target_error=0.1, t_average_max=10.0)
+    with pytest.raises(ParameterError, match="needs target_error"):
+        _run(t_average_max=1000.0)
+
+
+@pytest.mark.parametrize("key,val,msg", [
+    ("target_error", 0.0, r"'dsmc\.target_error' = 0\.0 must be .* open range \(0, 1\)"),
+    ("target_error", 1.0, r"'dsmc\.target_error' = 1\.0 must be .* open range \(0, 1\)"),
+    ("target_error", "x", r"'dsmc\.target_error' must be of type"),
+    ("t_average_max", 50.0, r"'dsmc\.t_average_max' = 50\.0 must be .* range \[dsmc\.t_average"),
+    ("replicas", 0, r"'dsmc\.replicas' = 0 must be an integer in the range \[1, 64\]"),
+    ("replicas", 65, r"'dsmc\.replicas' = 65 must be an integer in the range \[1, 64\]"),
+    ("replicas", 2.0, r"'dsmc\.replicas' must be of type int"),
+])
+def test_case_file_checks_the_new_dsmc_keys(key, val, msg):
+    import tomllib
+
+    from granhydro.case import case_from_dict
+    from granhydro.errors import CaseFileError
+
+    raw = tomllib.loads(_CASE)
+    raw["dsmc"][key] = val
+    if key == "t_average_max":
+        raw["dsmc"]["target_error"] = 0.05
+    with pytest.raises(CaseFileError, match=msg):
+        case_from_dict(raw)
+    raw = tomllib.loads(_CASE)
+    raw["dsmc"]["t_average_max"] = 500.0
+    with pytest.raises(CaseFileError, match=r"'dsmc\.t_average_max' .* needs 'dsmc\.target_error'"):
+        case_from_dict(raw)

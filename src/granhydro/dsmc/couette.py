@@ -77,7 +77,7 @@ from ..geometry import BC_MAXWELL, BC_PERIODIC, BC_SPECULAR
 from ..levels import get_level
 from .couette_kernels import _MAX_SUB, N_ACC, N_COLL, N_WALL, run_steps
 from .statistics import block_means, choose_n_blocks, integrated_autocorrelation_time, jackknife
-from .statistics import trend_t
+from .statistics import time_for_error, trend_t
 
 #: field names of the output: the G14 Couette set, so that a DSMC run reads like a moment run
 FIELDS = get_level("G14").fields
@@ -91,6 +91,50 @@ UNIFORM_TRANSIENT = 200.0
 WARM_TRANSIENT = 50.0
 #: a warm start still discards at least this many of the longest local collision times
 WARM_MIN_COLLISION_TIMES = 5.0
+#: with ``target_error``: blocks (of >= 5 autocorrelation times) the error needs to count
+MIN_BLOCKS = 8
+#: with ``target_error`` and no ``t_average_max``: the cap is this multiple of ``t_average``
+T_AVERAGE_MAX_FACTOR = 16.0
+
+
+def centre_cells(n_cells: int) -> list[int]:
+    """The cell(s) of the channel centre (two for even ``n_cells``; as ``granhydro
+    inspect``)."""
+    return [n_cells // 2] if n_cells % 2 else [n_cells // 2 - 1, n_cells // 2]
+
+
+def centre_T_error(sub: np.ndarray, L: int, av: np.ndarray, yc: np.ndarray, n_ref: float
+                   ) -> tuple[float, int, float]:
+    """Relative block-jackknife standard error of the centre T* from the sub-block sums.
+
+    The blocks are those of the final statistics of :func:`run_couette` (>= 5 integrated
+    autocorrelation times of the channel series ``av``, :func:`choose_n_blocks`), so the value
+    equals ``mean(errors["T_star"][c]) / mean(fields["T_star"][c])`` over the centre cells
+    ``c`` of the finished run.
+
+    Returns
+    -------
+    err : float
+        Relative standard error (inf if undefined).
+    n_blocks : int
+    tau : float
+        Integrated autocorrelation time in steps.
+    """
+    n_sub = sub.shape[0]
+    tau = max(integrated_autocorrelation_time(av[:, 0]),
+              integrated_autocorrelation_time(av[:, 1]))
+    nb = choose_n_blocks(n_sub, tau / L)
+    idx = centre_cells(yc.size)
+    X = sub[:, idx, :].reshape(n_sub, -1) / L
+    bm = block_means(X, nb)
+
+    def obs(mean):
+        F = fields_from_sums(mean.reshape(len(idx), N_ACC), yc[idx], n_ref)
+        return (F[3] + F[4] + F[5]) / (3.0 * F[0])
+
+    val, err = jackknife(bm, obs)
+    rel = float(np.mean(err) / abs(np.mean(val)))
+    return (rel if math.isfinite(rel) else math.inf), int(nb), float(tau)
 _GAMMA = units.GAMMA_DOT_REDUCED
 _SIGMA = 1.0
 #: components of the collisional (virial) stress, in the kernel's order
@@ -412,7 +456,9 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 t_transient: float | None = None, t_average: float = 1000.0, seed: int = 0,
                 enskog: bool = False, enskog_u_time: float = 20.0,
                 on_unsteady: str = "raise", progress: bool = False,
-                initial_profile: InitialProfile | dict | None = None) -> CouetteDSMCResult:
+                initial_profile: InitialProfile | dict | None = None,
+                target_error: float | None = None, t_average_max: float | None = None
+                ) -> CouetteDSMCResult:
     """DSMC of plane Couette flow (or Lees–Edwards uniform shear) of docs/theory.md §1, docs/couette.md.
 
     Parameters
@@ -466,6 +512,20 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         :meth:`InitialProfile.from_run`): particles sampled by :func:`sample_profile`
         instead of the uniform Maxwellian at ``T0_star`` about ``u_x = initial_slope y``.
         ``None`` (default): the uniform start, bit-for-bit unchanged.
+    target_error : float, optional
+        Incremental averaging: a relative standard error of the centre T* in (0, 1).  The
+        first chunk averages ``t_average``; after each chunk :func:`centre_T_error` (block
+        jackknife, blocks of >= 5 autocorrelation times) is evaluated, and the run stops once
+        it is <= ``target_error`` with at least :data:`MIN_BLOCKS` blocks.  Otherwise the next
+        chunk runs to the total time the ``t^-1/2`` law predicts
+        (:func:`granhydro.dsmc.statistics.time_for_error`, 10 % margin), at most
+        ``t_average_max``; when the cap is reached first a ``RuntimeWarning`` says so and
+        ``diagnostics["target_met"]`` is false.  The sub-blocks keep their length ``L``; at
+        400 of them pairs are merged (``L`` doubles), so the blocking stays that of a single
+        run.  ``None`` (default): one fixed average of ``t_average``, bit-for-bit unchanged.
+    t_average_max : float, optional
+        Cap of the averaging time with ``target_error`` (>= ``t_average``; rounded up to a
+        whole sub-block); default :data:`T_AVERAGE_MAX_FACTOR` ``* t_average``.
 
     Returns
     -------
@@ -504,6 +564,14 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     N = int(n_particles)
     if t_average < 20 * dt:
         raise ParameterError(f"t_average = {t_average:g} must be at least 20 dt = {20 * dt:g}")
+    if target_error is not None:
+        target_error = check_range("target_error", target_error, 0.0, 1.0)
+        t_average_max = (T_AVERAGE_MAX_FACTOR * t_average if t_average_max is None else
+                         check_range("t_average_max", t_average_max, t_average, None,
+                                     lo_open=False))
+    elif t_average_max is not None:
+        raise ParameterError("t_average_max caps the incremental averaging: it needs "
+                             "target_error")
     if on_unsteady not in ("raise", "return"):
         raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
     if not isinstance(enskog, (bool, np.bool_)):
@@ -581,6 +649,58 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         done += L
         if bar is not None:
             bar.update(L)
+    chunks: list[dict] = []
+    if target_error is not None:
+        # incremental averaging: more sub-blocks of L steps until the centre T* is known to
+        # target_error (or the cap); pairs are merged at 2 _MAX_SUB sub-blocks
+        subs, walls_l = list(sub), list(wall_sub)
+        pcs = list(pc_sub) if enskog else []
+        n_cap = int(math.ceil(t_average_max / dt - 1e-9))
+        while True:
+            err_c, nb_c, tau_c = centre_T_error(np.array(subs), L, series[n_tr:done], yc, n_ref)
+            chunks.append(dict(t_average=n_av * dt, standard_error=err_c, n_blocks=nb_c))
+            if (err_c <= target_error and nb_c >= MIN_BLOCKS) or n_av >= n_cap:
+                break
+            t_next = time_for_error(n_av * dt, err_c, target_error, tau_c * dt,
+                                    min_blocks=MIN_BLOCKS)
+            n_goal = min(int(math.ceil(t_next / dt)), n_cap)
+            while done - n_tr < n_goal:
+                if len(subs) >= 2 * _MAX_SUB:       # merge pairs: L doubles
+                    subs = [subs[i] + subs[i + 1] for i in range(0, len(subs), 2)]
+                    walls_l = [walls_l[i] + walls_l[i + 1] for i in range(0, len(walls_l), 2)]
+                    if enskog:
+                        pcs = [pcs[i] + pcs[i + 1] for i in range(0, len(pcs), 2)]
+                    L *= 2
+                if series.shape[0] < done + L:
+                    series = np.concatenate([series, np.empty((max(L, n_goal + n_tr - done,
+                                                                   series.shape[0] // 2), 3))])
+                sb = np.zeros((n_cells, N_ACC))
+                wa = np.zeros((2, N_WALL))
+                pb = np.zeros((n_cells, N_COLL)) if enskog else pc_tr
+                run_steps(y, v, L, *args, wa, sb, True, series[done:done + L], counts, *ens,
+                          pb)
+                subs.append(sb)
+                walls_l.append(wa)
+                if enskog:
+                    pcs.append(pb)
+                wall_acc += wa
+                done += L
+                if bar is not None:
+                    bar.update(L)
+            n_av = done - n_tr
+        series = series[:done]
+        sub, wall_sub = np.array(subs), np.array(walls_l)
+        if enskog:
+            pc_sub = np.array(pcs)
+        n_sub = sub.shape[0]
+        if n_sub * L != n_av:
+            raise AssertionError("sub-block bookkeeping")   # pragma: no cover
+        if chunks[-1]["standard_error"] > target_error or chunks[-1]["n_blocks"] < MIN_BLOCKS:
+            warnings.warn(
+                f"DSMC Couette: target_error = {target_error:g} not reached: relative standard "
+                f"error of the centre T* {chunks[-1]['standard_error']:.3g} with "
+                f"{chunks[-1]['n_blocks']} blocks after t_average_max = {n_av * dt:g}/gamma_dot;"
+                " raise dsmc.t_average_max or n_particles", RuntimeWarning, stacklevel=2)
     wall_time = time.perf_counter() - t0
     if bar is not None:
         bar.close()
@@ -658,6 +778,9 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                   t_transient=t_transient, t_average=n_av * dt, seed=seed, enskog=enskog)
     if initial_profile is not None:
         params["start"] = "profile"
+    if target_error is not None:
+        params["target_error"] = target_error
+        params["t_average_max"] = t_average_max
     if enskog:
         params["enskog_u_time"] = enskog_u_time
     diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
@@ -669,6 +792,10 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 mean_T_star=float(val[i_wT] / u2), mean_T_star_err=float(err[i_wT] / u2),
                 mass_per_area=mass, mass_per_area_exact=n * H,
                 mean_velocity_initial=p0.tolist(), mean_velocity_final=(v.sum(axis=0) / N).tolist())
+    if target_error is not None:
+        diag["chunks"] = chunks
+        diag["target_met"] = bool(chunks[-1]["standard_error"] <= target_error
+                                  and chunks[-1]["n_blocks"] >= MIN_BLOCKS)
     fields_d = {k: F[i] for i, k in enumerate(FIELDS)}
     errors_d = {k: Fe[i] for i, k in enumerate(FIELDS)}
     fields_d["T_star"] = Tv / u2
@@ -755,6 +882,10 @@ def run_case(case, model, out: str | Path, progress: bool = False,
               n_particles=int(d.get("n_particles", 20000)), dt=float(d.get("dt", 0.02)),
               t_transient=float(d.get("t_transient", UNIFORM_TRANSIENT)),
               t_average=float(d.get("t_average", 1000.0)), seed=int(d.get("seed", 0)))
+    if d.get("target_error") is not None:
+        kw["target_error"] = float(d["target_error"])
+        if d.get("t_average_max") is not None:
+            kw["t_average_max"] = float(d["t_average_max"])
     if initial_profile is not None:
         given = (case.raw.get("dsmc") or {}).get("t_transient")
         kw["t_transient"] = None if given is None else float(given)
@@ -792,6 +923,11 @@ def run_case(case, model, out: str | Path, progress: bool = False,
         raise
     reason = (f"DSMC averaged over {res.params['t_average']:g}/gamma_dot after a transient of "
               f"{res.params['t_transient']:g}; {res.diagnostics['n_blocks']} blocks; "
+              + (("" if res.diagnostics["target_met"] else "target_error NOT reached "
+                  f"(relative standard error of the centre T* "
+                  f"{res.diagnostics['chunks'][-1]['standard_error']:.3g} > "
+                  f"{res.params['target_error']:g}); ")
+                 if "target_met" in res.diagnostics else "")
               + ("steady" if res.steady else
                  f"NOT steady (trend t = {res.diagnostics['drift_t']:+.1f})"))
     w.close(reason, status="finished" if res.steady else "unsteady")

@@ -9,6 +9,7 @@ consistent for smooth functions of means.
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import numpy as np
@@ -158,3 +159,23 @@ def trend_t(x: np.ndarray, n_blocks: int = 10, *, return_change: bool = False):
     if return_change:
         return t, slope * (b.size - 1)
     return t
+
+
+def time_for_error(t: float, err: float, target: float, tau_t: float, *, min_blocks: int = 8,
+                   min_block: float = 5.0, margin: float = 1.1, min_growth: float = 1.1
+                   ) -> float:
+    """Averaging time at which a standard error ``err`` reached after ``t`` falls to ``target``.
+
+    The standard error of a time average falls as ``t^-1/2`` (its variance is
+    ``2 tau_int var/t``), so the prediction is ``margin t (err/target)^2``; it is at least the
+    time of ``min_blocks`` blocks of ``min_block`` autocorrelation times ``tau_t`` (same time
+    unit as ``t``, times ``margin``) and at least ``min_growth t`` (every chunk adds
+    something).
+
+    Returns
+    -------
+    float
+        The predicted total averaging time (``>= min_growth t``).
+    """
+    need = margin * t * (err / target) ** 2 if math.isfinite(err) else 2.0 * t
+    return float(max(need, margin * min_blocks * min_block * tau_t, min_growth * t))
