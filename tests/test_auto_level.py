@@ -223,11 +223,15 @@ def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     assert dpar["start"] == "profile" and dpar["t_transient"] == 20.0
     T = me["levels"][-1]["centre"]["T_star"]
     assert me["estimate"] == pytest.approx(err / T, rel=1e-12) and me["estimate"] < 0.2
-    runs = me["levels"][-1]["runs"]        # the pilot averages a quarter of t_average
+    # one run, averaged in chunks: the first is a quarter of t_average; it stops at the first
+    # chunk whose centre T* error is <= the accuracy with >= 8 blocks (or at 16 t_average)
+    runs = me["levels"][-1]["runs"]
     assert runs[0]["t_average"] == pytest.approx(100.0)
-    first_ok = runs[0]["standard_error"] <= 0.2 and runs[0]["n_blocks"] >= 8
-    assert len(runs) == (1 if first_ok else 2) and runs[-1]["standard_error"] == me["estimate"]
-    assert run.parameters["dsmc"]["t_average"] == pytest.approx(runs[-1]["t_average"])
+    ok = [r["standard_error"] <= 0.2 and r["n_blocks"] >= 8 for r in runs]
+    assert not any(ok[:-1]) and (ok[-1] or runs[-1]["t_average"] >= 16 * 400.0)
+    assert runs[-1]["standard_error"] == pytest.approx(me["estimate"], rel=1e-9)
+    assert dpar["t_average"] == pytest.approx(runs[-1]["t_average"])
+    assert [r["t_average"] for r in runs] == sorted(r["t_average"] for r in runs)
     assert cli(["inspect", str(out)]) == 0
     text = capsys.readouterr().out
     assert "model      DSMC " in text and "chosen DSMC" in text

@@ -12,13 +12,15 @@ level still disagrees, the case escalates to the particle solver (the Couette DS
 :mod:`granhydro.dsmc.couette`, warm-started from the best moment level's stored profiles of
 rho, u_x and P, :class:`granhydro.dsmc.couette.InitialProfile`, with the short warm-start
 transient unless the case gives ``dsmc.t_transient``); its estimated error is the standard
-error of its centre T*.  The DSMC has no incremental
-averaging, so its average is sized from the requested error in two steps: a pilot averages a
-quarter (:data:`PILOT_FRACTION`) of the case's ``dsmc.t_average``; if the standard error of
-its centre T* is above the accuracy, or it has fewer than :data:`MIN_BLOCKS` blocks, the
-DSMC is run once more (transient included) with ``t_average`` scaled by
-``1.1 (error/accuracy)^2`` (the standard error falls as the square root of the averaging
-time), and at least ``1.1 * 8 * 5`` autocorrelation times.
+error of its centre T*.  The DSMC is one run with incremental averaging
+(:func:`granhydro.dsmc.couette.run_couette` ``target_error``): the first chunk averages a
+quarter (:data:`PILOT_FRACTION`) of the case's ``dsmc.t_average``, and further chunks follow
+(each to the time the ``t^-1/2`` law of the standard error predicts) until the relative
+standard error of the centre T* is at most the accuracy (or ``dsmc.target_error`` if that is
+smaller) with at least :data:`MIN_BLOCKS` blocks of >= 5 autocorrelation times, or until
+``dsmc.t_average_max`` (default :data:`T_AVERAGE_MAX_FACTOR` ``* dsmc.t_average``).  The
+chunks are recorded in the rung's ``runs`` (``t_average``, ``standard_error``,
+``n_blocks`` after each chunk).
 
 The chosen run is the stored result (the normal HDF5 run file, written by that level's
 solver); its root attribute ``model_error`` (JSON) holds ``levels`` (every rung run: level,
@@ -37,7 +39,6 @@ import os
 import shutil
 import tempfile
 import time
-import warnings
 from pathlib import Path
 from typing import Callable
 
@@ -51,10 +52,12 @@ QUANTITIES = ("T_star", "mu_star", "N1", "slip")
 DEFAULT_ACCURACY = 0.02
 #: the name of the particle rung in ``model_error["levels"]``
 DSMC = "DSMC"
-#: the DSMC pilot averages this fraction of the case's ``dsmc.t_average``
+#: the DSMC's first averaging chunk is this fraction of the case's ``dsmc.t_average``
 PILOT_FRACTION = 0.25
 #: blocks (of >= 5 autocorrelation times) the DSMC error needs to be trusted
 MIN_BLOCKS = 8
+#: the DSMC's averaging cap, without ``dsmc.t_average_max``: this multiple of ``dsmc.t_average``
+T_AVERAGE_MAX_FACTOR = 16.0
 
 
 def check_accuracy(accuracy, where: str = "'model.accuracy'") -> float:
@@ -258,27 +261,23 @@ def run_auto(case, out: str | Path, *, progress=False, measure=None, dsmc=None):
             prof = None
             if best is not None and last_ok and (tmp / f"{last_ok[0]}.h5").exists():
                 prof = InitialProfile.from_run(tmp / f"{last_ok[0]}.h5")
-            t_avg = PILOT_FRACTION * float(d.get("t_average", 1000.0))
-            runs: list[dict] = []
-            for attempt in range(2):
-                dcase = dataclasses.replace(case, method="dsmc", T_star=float(T0), model=model,
-                                            dsmc=dict(d, t_average=t_avg))
-                path.unlink(missing_ok=True)
-                with warnings.catch_warnings():
-                    if attempt == 0:   # the pilot's few blocks are judged below
-                        warnings.simplefilter("ignore", RuntimeWarning)
-                    res = dsmc_run(dcase, dcase.model, path, progress=progress,
-                                   initial_profile=prof)
-                summaries[DSMC] = res
-                vals, err = _dsmc_centre_error(path)
-                nb, tau = int(res.diagnostics["n_blocks"]), float(res.diagnostics["tau_int"])
-                runs.append({"t_average": t_avg, "standard_error": err, "n_blocks": nb})
-                if err <= case.accuracy and nb >= MIN_BLOCKS:
-                    break
-                # no incremental averaging: once more, with the averaging time the requested
-                # error needs (standard error ~ t_average^-1/2) and enough blocks for it
-                t_avg = max(t_avg * 1.1 * max(err / case.accuracy, 1.0) ** 2,
-                            1.1 * MIN_BLOCKS * 5.0 * tau, t_avg)
+            # one run with incremental averaging: the first chunk is a quarter of
+            # dsmc.t_average, then chunks until the centre T* error meets the accuracy (or
+            # dsmc.target_error if smaller), capped at dsmc.t_average_max (default 16
+            # dsmc.t_average)
+            t_case = float(d.get("t_average", 1000.0))
+            target = case.accuracy if d.get("target_error") is None else \
+                min(float(d["target_error"]), case.accuracy)
+            t_max = d.get("t_average_max")
+            t_max = float(t_max) if t_max is not None else T_AVERAGE_MAX_FACTOR * t_case
+            t_avg = PILOT_FRACTION * t_case
+            dcase = dataclasses.replace(case, method="dsmc", T_star=float(T0), model=model,
+                                        dsmc=dict(d, t_average=t_avg, target_error=target,
+                                                  t_average_max=max(t_max, t_avg)))
+            res = dsmc_run(dcase, dcase.model, path, progress=progress, initial_profile=prof)
+            summaries[DSMC] = res
+            vals, err = _dsmc_centre_error(path)
+            runs = [dict(c) for c in res.diagnostics["chunks"]]
             return vals, err, runs
 
         me = climb(ladder(case.model), measure or run_level, case.accuracy,
