@@ -560,3 +560,75 @@ def test_case_file_checks_the_new_dsmc_keys(key, val, msg):
     raw["dsmc"]["t_average_max"] = 500.0
     with pytest.raises(CaseFileError, match=r"'dsmc\.t_average_max' .* needs 'dsmc\.target_error'"):
         case_from_dict(raw)
+
+
+# ---- independent replicas in parallel processes (issue 12) ---------------------------------
+def _replicas(k, **kw):
+    base = dict(e=0.9, phi=PHI, H=4 * LAM, n_cells=8, n_particles=1000, t_transient=20.0,
+                t_average=100.0, seed=1, on_unsteady="return", **_THERMAL)
+    base.update(kw)
+    with _quiet():
+        return dc.run_replicas(base.pop("e"), base.pop("St"), base.pop("phi"), base.pop("H"),
+                               base.pop("n_cells"), replicas=k, **base)
+
+
+def test_one_replica_is_the_plain_run_bit_for_bit():
+    a = _run(t_average=100.0, seed=8, **_THERMAL)
+    b = _replicas(1, seed=8)
+    for k in list(dc.FIELDS) + ["T_star"]:
+        np.testing.assert_array_equal(a.fields[k], b.fields[k])
+        np.testing.assert_array_equal(a.errors[k], b.errors[k])
+
+
+def test_replica_error_matches_the_spread_of_independent_runs():
+    """k = 4 replicas in processes: replica i is the plain run with seed + i (bit-for-bit in
+    its centre T*), the combined profiles are the replica means, the mass stays n H; and the
+    combined standard error of the centre T* matches the scatter of independent 4-run means,
+    estimated from 16 further plain runs (std/sqrt(4); its own relative uncertainty is
+    ~18 %, so a factor 2 is allowed)."""
+    k = 4
+    r = _replicas(k, seed=40)
+    d = r.diagnostics
+    assert d["replicas"] == k and d["replica_seeds"] == [40, 41, 42, 43]
+    assert r.params["replicas"] == k
+    c = dc.centre_cells(8)
+    one = _run(t_average=100.0, seed=41, **_THERMAL)
+    assert d["replica_centre_T_star"][1] == np.mean(one.fields["T_star"][c])
+    assert np.mean(r.fields["T_star"][c]) == pytest.approx(np.mean(d["replica_centre_T_star"]),
+                                                           rel=1e-12)
+    assert d["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
+    indep = [np.mean(_run(t_average=100.0, seed=100 + i, **_THERMAL).fields["T_star"][c])
+             for i in range(16)]
+    ref = np.std(indep, ddof=1) / math.sqrt(k)
+    err = float(np.mean(r.errors["T_star"][c]))
+    assert 0.5 < err / ref < 2.0
+    # both ingredients are recorded, and each alone is also near the reference
+    for key in ("centre_T_star_err_blocks", "centre_T_star_err_spread"):
+        assert 0.33 < d[key] / ref < 3.0
+
+
+def test_replicas_with_target_error_meet_it_combined(tmp_path):
+    """With target_error each replica averages to target sqrt(k); the combined relative error
+    of the centre T* then meets about the target (the diagnostics say whether it did), and
+    run_case stores the replica count and per-replica centre T* in the file."""
+    import tomllib
+
+    from granhydro.case import case_from_dict
+
+    raw = tomllib.loads(_CASE)
+    raw["dsmc"].update(replicas=2, target_error=0.03, t_average_max=1000.0)
+    case = case_from_dict(raw)
+    with _quiet():
+        res = dc.run_case(case, case.model, tmp_path / "rep.h5")
+    d = res.diagnostics
+    assert d["replicas"] == 2 and len(d["replica_centre_T_star"]) == 2
+    for ch in d["replica_chunks"]:
+        last = ch[-1]
+        assert last["standard_error"] <= 0.03 * math.sqrt(2) or last["t_average"] >= 1000.0
+    assert d["chunks"][-1]["standard_error"] == pytest.approx(_centre_rel_err(res), rel=1e-12)
+    assert d["target_met"] == (d["chunks"][-1]["standard_error"] <= 0.03)
+    with h5py.File(tmp_path / "rep.h5", "r") as f:
+        js = json.loads(f.attrs["dsmc"])
+        assert js["diagnostics"]["replicas"] == 2 and js["params"]["replicas"] == 2
+        assert len(js["diagnostics"]["replica_centre_T_star"]) == 2
+        np.testing.assert_allclose(f["errors"]["T_star"][()], res.errors["T_star"], rtol=1e-15)

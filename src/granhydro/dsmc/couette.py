@@ -62,6 +62,7 @@ after the run into ``n_blocks`` blocks of at least five integrated autocorrelati
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import warnings
@@ -821,6 +822,166 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     return res
 
 
+# ------------------------------------------------------------------------------------
+# independent replicas
+# ------------------------------------------------------------------------------------
+def _pooled(vals: np.ndarray, errs: np.ndarray, dof_blocks: int) -> tuple[np.ndarray, ...]:
+    """Replica mean of ``vals`` (k, ...) and its standard error: the block estimate
+    ``sqrt(sum err_i^2)/k`` (``dof_blocks`` degrees of freedom) and the spread estimate
+    ``std(vals, ddof=1)/sqrt(k)`` (``k - 1``) pooled by degrees of freedom."""
+    k = vals.shape[0]
+    mean = vals.mean(axis=0)
+    eb2 = (errs ** 2).sum(axis=0) / k ** 2
+    es2 = vals.var(axis=0, ddof=1) / k
+    pooled = np.sqrt(((k - 1) * es2 + dof_blocks * eb2) / (k - 1 + dof_blocks))
+    return mean, pooled, np.sqrt(eb2), np.sqrt(es2)
+
+
+def combine_replicas(results: list[CouetteDSMCResult], target_error: float | None = None,
+                     wall_time: float | None = None) -> CouetteDSMCResult:
+    """One result from independent replicas (:func:`run_replicas`).
+
+    Fields are the plain mean over the ``k`` replicas.  Their standard error pools two
+    estimates of the variance of that mean by their degrees of freedom: the block-jackknife
+    errors of the replicas, ``sqrt(sum err_i^2)/k`` (``sum (n_blocks_i - 1)`` degrees of
+    freedom), and the spread of the replica means, ``std(mean_i, ddof=1)/sqrt(k)``
+    (``k - 1``); ``diagnostics`` keeps both for the centre T* (``centre_T_star_err_blocks``,
+    ``_spread``) and the per-replica values (``replica_centre_T_star``,
+    ``replica_mean_T_star``, ``replica_seeds``, ``replica_t_average``).  The block history
+    (``blocks``, ``block_t``) is the replica mean if all replicas have the same blocking, else
+    that of the first replica; ``t``/``T_series`` are the first replica's.  Wall counts
+    (hits, emitted, exchanged momentum) are summed, wall fluxes averaged, their errors
+    combined like the block errors.
+    """
+    k = len(results)
+    r0 = results[0]
+    if k == 1:
+        return r0
+    dof = int(sum(r.diagnostics["n_blocks"] - 1 for r in results))
+    fields, errors = {}, {}
+    c = centre_cells(r0.y.size)
+    for key in r0.fields:
+        m, e, eb, es = _pooled(np.array([r.fields[key] for r in results]),
+                               np.array([r.errors[key] for r in results]), dof)
+        fields[key], errors[key] = m, e
+        if key == "T_star":
+            eb_c, es_c = float(np.mean(eb[c])), float(np.mean(es[c]))
+    Tc = np.array([float(np.mean(r.fields["T_star"][c])) for r in results])
+    Tce = np.array([float(np.mean(r.errors["T_star"][c])) for r in results])
+    mT, mTe, _, _ = _pooled(np.array([r.diagnostics["mean_T_star"] for r in results]),
+                            np.array([r.diagnostics["mean_T_star_err"] for r in results]), dof)
+    same = all(r.blocks.shape == r0.blocks.shape and np.array_equal(r.block_t, r0.block_t)
+               for r in results)
+    blocks = np.mean([r.blocks for r in results], axis=0) if same else r0.blocks
+    wall = {}
+    for side in r0.wall:
+        w = {}
+        for key in r0.wall[side]:
+            a = np.array([r.wall[side][key] for r in results], dtype=float)
+            if key in ("hits", "emitted", "x_momentum_exchanged"):
+                w[key] = float(a.sum())
+            elif key.endswith("_err"):
+                w[key] = float(np.sqrt((a ** 2).sum()) / k)
+            else:
+                w[key] = float(a.mean())
+        wall[side] = w
+    diag = dict(r0.diagnostics)
+    wt = max(r.diagnostics["wall_time"] for r in results) if wall_time is None else wall_time
+    n_coll = int(sum(r.diagnostics["n_collisions"] for r in results))
+    diag.update(
+        replicas=k, replica_seeds=[int(r.params["seed"]) for r in results],
+        replica_centre_T_star=Tc.tolist(), replica_centre_T_star_err=Tce.tolist(),
+        replica_mean_T_star=[r.diagnostics["mean_T_star"] for r in results],
+        replica_t_average=[r.params["t_average"] for r in results],
+        replica_steady=[bool(r.steady) for r in results],
+        centre_T_star_err_blocks=float(eb_c), centre_T_star_err_spread=float(es_c),
+        n_blocks=int(min(r.diagnostics["n_blocks"] for r in results)),
+        n_blocks_total=int(sum(r.diagnostics["n_blocks"] for r in results)),
+        drift_t=float(max((r.diagnostics["drift_t"] for r in results), key=abs)),
+        drift_change=float(max((r.diagnostics["drift_change"] for r in results), key=abs)),
+        tau_int=float(max(r.diagnostics["tau_int"] for r in results)),
+        n_collisions=n_coll, collisions_per_second=n_coll / max(wt, 1e-12), wall_time=wt,
+        mean_T_star=float(mT), mean_T_star_err=float(mTe),
+        mass_per_area=float(np.mean([r.diagnostics["mass_per_area"] for r in results])))
+    # as granhydro inspect and the auto level read it: mean centre error / mean centre T*
+    rel_c = float(np.mean(errors["T_star"][c]) / abs(np.mean(fields["T_star"][c])))
+    if target_error is not None:
+        diag["replica_chunks"] = [r.diagnostics.get("chunks") for r in results]
+        diag["chunks"] = [dict(t_average=float(np.mean(diag["replica_t_average"])),
+                               standard_error=rel_c, n_blocks=diag["n_blocks_total"])]
+        diag["target_met"] = bool(rel_c <= target_error)
+        if not diag["target_met"]:
+            warnings.warn(f"DSMC Couette: {k} replicas: target_error = {target_error:g} not "
+                          f"reached: combined relative standard error of the centre T* "
+                          f"{rel_c:.3g}", RuntimeWarning, stacklevel=2)
+    params = dict(r0.params, replicas=k,
+                  t_average=float(np.mean([r.params["t_average"] for r in results])))
+    if target_error is not None:
+        params["target_error"] = target_error
+    return dataclasses.replace(
+        r0, params=params, fields=fields, errors=errors, blocks=blocks, wall=wall,
+        steady=all(r.steady for r in results), diagnostics=diag,
+        blocks_collisional=(np.mean([r.blocks_collisional for r in results], axis=0)
+                            if same and r0.blocks_collisional.size else r0.blocks_collisional),
+        profile_u=(np.mean([r.profile_u for r in results], axis=0) if r0.profile_u.size
+                   else r0.profile_u))
+
+
+def _replica(args, kw):
+    with warnings.catch_warnings():
+        # judged on the combination: a replica's own few-blocks / target warnings would
+        # repeat k times
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return run_couette(*args, **kw)
+
+
+def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
+                 replicas: int = 1, seed: int = 0, target_error: float | None = None,
+                 on_unsteady: str = "raise", max_workers: int | None = None,
+                 **kw) -> CouetteDSMCResult:
+    """``replicas`` independent runs of :func:`run_couette` (seeds ``seed, seed + 1, ...``) in
+    parallel processes, combined by :func:`combine_replicas`.
+
+    ``replicas = 1`` is :func:`run_couette` itself (bit-for-bit).  Otherwise the replicas run
+    in a ``concurrent.futures.ProcessPoolExecutor`` with ``min(replicas, os.cpu_count())``
+    workers (or ``max_workers``).  With ``target_error`` each replica averages until its own
+    error is ``target_error sqrt(replicas)`` (capped below 1), so that the mean of the
+    ``replicas`` independent averages has about ``target_error``; ``diagnostics["target_met"]``
+    says whether the combined error reached it (a ``RuntimeWarning`` if not).  Other keywords
+    go to :func:`run_couette` (``progress`` is ignored with several replicas).
+    """
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    if isinstance(replicas, bool) or int(replicas) != replicas or replicas < 1:
+        raise ParameterError(f"replicas = {replicas!r} must be an integer >= 1")
+    k = int(replicas)
+    if on_unsteady not in ("raise", "return"):
+        raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
+    args = (e, St, phi, H, n_cells)
+    if k == 1:
+        return run_couette(*args, seed=seed, target_error=target_error,
+                           on_unsteady=on_unsteady, **kw)
+    if target_error is not None:
+        target_error = check_range("target_error", target_error, 0.0, 1.0)
+    kw.pop("progress", None)
+    per = None if target_error is None else min(target_error * math.sqrt(k), 0.99)
+    run_kw = dict(kw, target_error=per, on_unsteady="return")
+    workers = min(k, os.cpu_count() or 1) if max_workers is None else int(max_workers)
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=workers) as ex:
+        futs = [ex.submit(_replica, args, dict(run_kw, seed=seed + i)) for i in range(k)]
+        results = [f.result() for f in futs]
+    res = combine_replicas(results, target_error, wall_time=time.perf_counter() - t0)
+    res.diagnostics["workers"] = workers
+    if not res.steady and on_unsteady == "raise":
+        bad = sum(not s for s in res.diagnostics["replica_steady"])
+        raise NoSteadyStateError(
+            f"DSMC Couette e={e:g}, St={St:g}, phi={phi:g}: {bad} of {k} replicas still trend "
+            "in the averaging window; increase dsmc.t_transient")
+    return res
+
+
 def _finite(obj):
     """JSON-safe copy: non-finite floats -> None (e.g. emitted stats of specular walls)."""
     if isinstance(obj, dict):
@@ -893,8 +1054,9 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     from ..resources import check_particles
 
     check_particles(kw["n_particles"], "dsmc.n_particles")
-    res = run_couette(model.e, model.St, model.phi, model.H, model.N, on_unsteady="return",
-                      progress=bool(progress), enskog=bool(model.enskog), **kw)
+    res = run_replicas(model.e, model.St, model.phi, model.H, model.N, on_unsteady="return",
+                       progress=bool(progress), enskog=bool(model.enskog),
+                       replicas=int(d.get("replicas") or 1), **kw)
     parameters = dict(case.parameters(), model=model.as_dict(), dsmc=case.dsmc)
     w = RunWriter(out, parameters, FIELDS, res.y)
     try:
