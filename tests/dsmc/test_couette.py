@@ -495,9 +495,9 @@ def test_target_met_by_the_first_chunk_is_the_plain_run_bit_for_bit():
 def test_target_error_stops_at_the_inverse_square_root_time():
     """Halving the error of a 100/gamma_dot average needs about 4x the time (error ~ t^-1/2):
     the run with target_error = err0/2 (same seed, so the same first chunk) stops with the
-    stored error <= target at a total time 1.1 t0 (err0/target)^2 or, after a second
-    prediction, somewhat more; err sqrt(t) is constant within the scatter of block error
-    estimates (factor 1.6 for >= 8 blocks).  The sub-block merges keep the mass n H exact."""
+    stored error <= target after about t0 (err0/target)^2 = 4 t0 (chunks at most double the
+    time, so between 2 t0 and twice the 1.1-margin prediction); err sqrt(t) is constant within
+    the scatter of block error estimates (factor 1.6 for >= 8 blocks).  The sub-block merges keep the mass n H exact."""
     t0 = 100.0
     a = _run(t_average=t0, seed=6, **_THERMAL)
     e0 = _centre_rel_err(a)
@@ -508,7 +508,7 @@ def test_target_error_stops_at_the_inverse_square_root_time():
     assert b.diagnostics["target_met"] and e1 <= target
     assert b.diagnostics["chunks"][-1]["standard_error"] == pytest.approx(e1, rel=1e-12)
     assert b.diagnostics["chunks"][0]["standard_error"] == pytest.approx(e0, rel=1e-12)
-    assert 4.4 * t0 * 0.99 <= t1 < 16 * t0
+    assert 2.0 * t0 <= t1 <= 2 * 1.1 * 4 * t0
     assert 1 / 1.6 < (e1 * math.sqrt(t1)) / (e0 * math.sqrt(t0)) < 1.6
     assert b.diagnostics["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
     assert b.T_series.size == round((b.params["t_transient"] + t1) / 0.1)

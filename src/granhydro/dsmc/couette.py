@@ -519,8 +519,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         jackknife, blocks of >= 5 autocorrelation times) is evaluated, and the run stops once
         it is <= ``target_error`` with at least :data:`MIN_BLOCKS` blocks.  Otherwise the next
         chunk runs to the total time the ``t^-1/2`` law predicts
-        (:func:`granhydro.dsmc.statistics.time_for_error`, 10 % margin), at most
-        ``t_average_max``; when the cap is reached first a ``RuntimeWarning`` says so and
+        (:func:`granhydro.dsmc.statistics.time_for_error`, 10 % margin, at least 8 blocks'
+        worth, at most double the time so far), at most ``t_average_max``; when the cap is reached first a ``RuntimeWarning`` says so and
         ``diagnostics["target_met"]`` is false.  The sub-blocks keep their length ``L``; at
         400 of them pairs are merged (``L`` doubles), so the blocking stays that of a single
         run.  ``None`` (default): one fixed average of ``t_average``, bit-for-bit unchanged.

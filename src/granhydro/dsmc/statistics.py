@@ -162,20 +162,24 @@ def trend_t(x: np.ndarray, n_blocks: int = 10, *, return_change: bool = False):
 
 
 def time_for_error(t: float, err: float, target: float, tau_t: float, *, min_blocks: int = 8,
-                   min_block: float = 5.0, margin: float = 1.1, min_growth: float = 1.1
-                   ) -> float:
+                   min_block: float = 5.0, margin: float = 1.1, min_growth: float = 1.1,
+                   max_growth: float = 2.0) -> float:
     """Averaging time at which a standard error ``err`` reached after ``t`` falls to ``target``.
 
     The standard error of a time average falls as ``t^-1/2`` (its variance is
     ``2 tau_int var/t``), so the prediction is ``margin t (err/target)^2``; it is at least the
     time of ``min_blocks`` blocks of ``min_block`` autocorrelation times ``tau_t`` (same time
     unit as ``t``, times ``margin``) and at least ``min_growth t`` (every chunk adds
-    something).
+    something).  It is at most ``max_growth t``: an error from few blocks, and ``tau_t`` from a
+    short series, are rough, and a long jump on them overshoots (on the main Couette case a
+    3-block error of 2.2 % after 178/gamma_dot predicted 950 where 300 sufficed); chunks of at
+    most doubling time cost at most a factor ``max_growth`` over the exact stopping time.
 
     Returns
     -------
     float
-        The predicted total averaging time (``>= min_growth t``).
+        The predicted total averaging time, in ``[min_growth t, max_growth t]``.
     """
-    need = margin * t * (err / target) ** 2 if math.isfinite(err) else 2.0 * t
-    return float(max(need, margin * min_blocks * min_block * tau_t, min_growth * t))
+    need = margin * t * (err / target) ** 2 if math.isfinite(err) else max_growth * t
+    need = max(need, margin * min_blocks * min_block * tau_t, min_growth * t)
+    return float(min(need, max_growth * t))

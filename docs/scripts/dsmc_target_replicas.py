@@ -1,0 +1,82 @@
+"""Cost of a DSMC answer to a requested error on the main case (docs/dsmc.md, "Warm start,
+target error, replicas").
+
+    PYTHONPATH=src python docs/scripts/dsmc_target_replicas.py [target] [replicas]
+
+The physics and particle settings of cases/couette_suspension_dsmc.toml (e = 0.9, St = 10,
+phi = 0.01, H = 20 lambda, N = 200, specular walls, 10000 particles, dt = 0.02).  Three runs:
+
+1. the shipped fixed schedule: uniform start at T* = 100, t_transient = 150, t_average = 800;
+2. warm start from the G14 steady profile (default warm transient) and incremental averaging
+   to ``target`` (relative standard error of the centre T*, default 0.01), first chunk 100;
+3. as 2 with ``replicas`` independent replicas (default 2) in parallel processes.
+
+Printed: the centre T* with its error, the simulated time, the chunks and the wall time.
+"""
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from granhydro.case import load_case
+from granhydro.couette.drivers import run_case as moments_run
+from granhydro.dsmc import couette as dc
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _centre(r):
+    c = dc.centre_cells(r.y.size)
+    T = float(np.mean(r.fields["T_star"][c]))
+    return T, float(np.mean(r.errors["T_star"][c])) / T
+
+
+def main(target: float = 0.01, replicas: int = 2) -> None:
+    case = load_case(ROOT / "cases" / "couette_suspension_dsmc.toml")
+    m, d = case.model, case.dsmc
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "G14.h5"
+        moments_run(case.with_overrides(level="G14", solver="steady"), path)
+        prof = dc.InitialProfile.from_run(path)
+    base = dict(walls=m.walls, n_particles=d["n_particles"], dt=d["dt"], seed=d["seed"],
+                on_unsteady="return")
+    runs = [("fixed schedule (uniform start)",
+             dict(T0_star=case.T_star, t_transient=d["t_transient"], t_average=d["t_average"])),
+            (f"warm start + target {target:g}",
+             dict(initial_profile=prof, t_average=100.0, target_error=target)),
+            (f"warm start + target {target:g}, {replicas} replicas",
+             dict(initial_profile=prof, t_average=100.0, target_error=target,
+                  replicas=replicas))]
+    for name, kw in runs:
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            r = dc.run_replicas(m.e, m.St, m.phi, m.H, m.N, **base, **kw)
+        wall = time.perf_counter() - t0
+        T, rel = _centre(r)
+        k = r.diagnostics.get("replicas", 1)
+        sim = k * (r.params["t_transient"] + r.params["t_average"])
+        print(f"{name}: centre T* = {T:.1f} +/- {100 * rel:.2f} %; t_transient "
+              f"{r.params['t_transient']:g}, t_average {r.params['t_average']:.0f} per replica; "
+              f"simulated {sim:.0f}/gamma_dot in all; wall time {wall:.1f} s")
+        if "replica_chunks" in r.diagnostics:
+            for i, ch in enumerate(r.diagnostics["replica_chunks"]):
+                print(f"    replica {i}: " + ", ".join(
+                    f"{c['t_average']:.0f}: {100 * c['standard_error']:.2f} % ({c['n_blocks']})"
+                    for c in ch))
+            print(f"    combined: block {r.diagnostics['centre_T_star_err_blocks']:.2f}, spread "
+                  f"{r.diagnostics['centre_T_star_err_spread']:.2f} (absolute)")
+        elif "chunks" in r.diagnostics:
+            print("    chunks (t_average: error (blocks)): " + ", ".join(
+                f"{c['t_average']:.0f}: {100 * c['standard_error']:.2f} % ({c['n_blocks']})"
+                for c in r.diagnostics["chunks"]))
+
+
+if __name__ == "__main__":
+    main(float(sys.argv[1]) if len(sys.argv) > 1 else 0.01,
+         int(sys.argv[2]) if len(sys.argv) > 2 else 2)
