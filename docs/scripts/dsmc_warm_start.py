@@ -79,7 +79,41 @@ def main(which: str = "main", t_total: float = 300.0, n_seeds: int = 4,
               + " ".join(f"{x:.1f}" for x in s[: min(n, 40)]))
 
 
+def centre_after(t_transient: float = 50.0, t_average: float = 100.0, n_seeds: int = 4,
+                 seed: int = 601) -> None:
+    """Main case: centre T* averaged over [t_transient, t_transient + t_average] from both
+    starts, mean and standard error over ``n_seeds`` seeds (compare with the shipped fixed
+    schedule, t_transient = 150, t_average = 800).
+
+        PYTHONPATH=src python docs/scripts/dsmc_warm_start.py centre [t_transient] [n_seeds]
+    """
+    case = load_case(ROOT / "cases" / "couette_suspension.toml")
+    m = case.model
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "G14.h5"
+        moments_run(case.with_overrides(level="G14", solver="steady"), path)
+        prof = dc.InitialProfile.from_run(path)
+    c = dc.centre_cells(m.N)
+    for name, ip in (("uniform", None), ("G14 profile", prof)):
+        T = []
+        for k in range(n_seeds):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                r = dc.run_couette(m.e, m.St, m.phi, m.H, m.N, walls=m.walls,
+                                   T0_star=case.T_star, n_particles=10000, dt=0.02,
+                                   t_transient=t_transient, t_average=t_average, seed=seed + k,
+                                   on_unsteady="return", initial_profile=ip)
+            T.append(float(np.mean(r.fields["T_star"][c])))
+        print(f"  {name:12s}: centre T* over [{t_transient:g}, {t_transient + t_average:g}] = "
+              f"{np.mean(T):.1f} +/- {np.std(T, ddof=1) / np.sqrt(n_seeds):.1f} "
+              f"({n_seeds} seeds: {', '.join(f'{x:.0f}' for x in T)})")
+
+
 if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "centre":
+        centre_after(float(sys.argv[2]) if len(sys.argv) > 2 else 50.0,
+                     n_seeds=int(sys.argv[3]) if len(sys.argv) > 3 else 4)
+        sys.exit(0)
     main(sys.argv[1] if len(sys.argv) > 1 else "main",
          float(sys.argv[2]) if len(sys.argv) > 2 else 300.0,
          int(sys.argv[3]) if len(sys.argv) > 3 else 4)

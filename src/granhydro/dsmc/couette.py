@@ -458,8 +458,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 enskog: bool = False, enskog_u_time: float = 20.0,
                 on_unsteady: str = "raise", progress: bool = False,
                 initial_profile: InitialProfile | dict | None = None,
-                target_error: float | None = None, t_average_max: float | None = None
-                ) -> CouetteDSMCResult:
+                target_error: float | None = None, t_average_max: float | None = None,
+                min_blocks: int = MIN_BLOCKS) -> CouetteDSMCResult:
     """DSMC of plane Couette flow (or Lees–Edwards uniform shear) of docs/theory.md §1, docs/couette.md.
 
     Parameters
@@ -527,6 +527,9 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     t_average_max : float, optional
         Cap of the averaging time with ``target_error`` (>= ``t_average``; rounded up to a
         whole sub-block); default :data:`T_AVERAGE_MAX_FACTOR` ``* t_average``.
+    min_blocks : int
+        Blocks the ``target_error`` stop needs (default :data:`MIN_BLOCKS`; :func:`run_replicas`
+        asks each of ``k`` replicas for ``ceil(MIN_BLOCKS/k)``, at least 2).
 
     Returns
     -------
@@ -570,6 +573,9 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         t_average_max = (T_AVERAGE_MAX_FACTOR * t_average if t_average_max is None else
                          check_range("t_average_max", t_average_max, t_average, None,
                                      lo_open=False))
+        if isinstance(min_blocks, bool) or int(min_blocks) != min_blocks or min_blocks < 2:
+            raise ParameterError(f"min_blocks = {min_blocks!r} must be an integer >= 2")
+        min_blocks = int(min_blocks)
     elif t_average_max is not None:
         raise ParameterError("t_average_max caps the incremental averaging: it needs "
                              "target_error")
@@ -660,10 +666,10 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         while True:
             err_c, nb_c, tau_c = centre_T_error(np.array(subs), L, series[n_tr:done], yc, n_ref)
             chunks.append(dict(t_average=n_av * dt, standard_error=err_c, n_blocks=nb_c))
-            if (err_c <= target_error and nb_c >= MIN_BLOCKS) or n_av >= n_cap:
+            if (err_c <= target_error and nb_c >= min_blocks) or n_av >= n_cap:
                 break
             t_next = time_for_error(n_av * dt, err_c, target_error, tau_c * dt,
-                                    min_blocks=MIN_BLOCKS)
+                                    min_blocks=min_blocks)
             n_goal = min(int(math.ceil(t_next / dt)), n_cap)
             while done - n_tr < n_goal:
                 if len(subs) >= 2 * _MAX_SUB:       # merge pairs: L doubles
@@ -696,7 +702,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         n_sub = sub.shape[0]
         if n_sub * L != n_av:
             raise AssertionError("sub-block bookkeeping")   # pragma: no cover
-        if chunks[-1]["standard_error"] > target_error or chunks[-1]["n_blocks"] < MIN_BLOCKS:
+        if chunks[-1]["standard_error"] > target_error or chunks[-1]["n_blocks"] < min_blocks:
             warnings.warn(
                 f"DSMC Couette: target_error = {target_error:g} not reached: relative standard "
                 f"error of the centre T* {chunks[-1]['standard_error']:.3g} with "
@@ -796,7 +802,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     if target_error is not None:
         diag["chunks"] = chunks
         diag["target_met"] = bool(chunks[-1]["standard_error"] <= target_error
-                                  and chunks[-1]["n_blocks"] >= MIN_BLOCKS)
+                                  and chunks[-1]["n_blocks"] >= min_blocks)
     fields_d = {k: F[i] for i, k in enumerate(FIELDS)}
     errors_d = {k: Fe[i] for i, k in enumerate(FIELDS)}
     fields_d["T_star"] = Tv / u2
@@ -909,7 +915,8 @@ def combine_replicas(results: list[CouetteDSMCResult], target_error: float | Non
         diag["replica_chunks"] = [r.diagnostics.get("chunks") for r in results]
         diag["chunks"] = [dict(t_average=float(np.mean(diag["replica_t_average"])),
                                standard_error=rel_c, n_blocks=diag["n_blocks_total"])]
-        diag["target_met"] = bool(rel_c <= target_error)
+        diag["target_met"] = bool(rel_c <= target_error
+                                  and diag["n_blocks_total"] >= MIN_BLOCKS)
         if not diag["target_met"]:
             warnings.warn(f"DSMC Couette: {k} replicas: target_error = {target_error:g} not "
                           f"reached: combined relative standard error of the centre T* "
@@ -945,9 +952,11 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     ``replicas = 1`` is :func:`run_couette` itself (bit-for-bit).  Otherwise the replicas run
     in a ``concurrent.futures.ProcessPoolExecutor`` with ``min(replicas, os.cpu_count())``
     workers (or ``max_workers``).  With ``target_error`` each replica averages until its own
-    error is ``target_error sqrt(replicas)`` (capped below 1), so that the mean of the
-    ``replicas`` independent averages has about ``target_error``; ``diagnostics["target_met"]``
-    says whether the combined error reached it (a ``RuntimeWarning`` if not).  Other keywords
+    error is ``target_error sqrt(replicas)`` (capped below 1) with ``ceil(MIN_BLOCKS/k)``
+    blocks (at least 2; together the replicas have :data:`MIN_BLOCKS`), so that the mean of
+    the ``replicas`` independent averages has about ``target_error``;
+    ``diagnostics["target_met"]`` says whether the combined error reached it (a
+    ``RuntimeWarning`` if not).  Other keywords
     go to :func:`run_couette` (``progress`` is ignored with several replicas).
     """
     import os
@@ -967,6 +976,9 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     kw.pop("progress", None)
     per = None if target_error is None else min(target_error * math.sqrt(k), 0.99)
     run_kw = dict(kw, target_error=per, on_unsteady="return")
+    if per is not None:
+        # the combined error has the blocks of all replicas (and the spread between them)
+        run_kw["min_blocks"] = max(2, -(-MIN_BLOCKS // k))
     workers = min(k, os.cpu_count() or 1) if max_workers is None else int(max_workers)
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=workers) as ex:
