@@ -267,3 +267,32 @@ def run_auto_with(case, out, measure, seen):
         res = auto_level.run_auto(case, out, measure=measure)
     seen["g0"] = load_run(out).parameters["model"]["g0"]
     return res
+
+
+def test_auto_dsmc_rung_with_replicas(tmp_path):
+    """Fake moment levels that disagree, dsmc.replicas = 2: the DSMC rung is one combined run
+    of two replicas (stored replica count and per-replica centre T*), its estimate is the
+    stored combined relative error of the centre T*, and without a real moment run to start
+    from it starts uniform at the best level's centre T* (case transient)."""
+    import h5py
+    import numpy as np
+
+    raw = {"model": {"level": "auto", "accuracy": 0.05, "e": 0.9, "St": 10.0, "phi": 0.01},
+           "geometry": {"kind": "couette", "H_lambda": 5.0, "N": 10},
+           "dsmc": {"n_particles": 300, "dt": 0.05, "t_transient": 20.0, "t_average": 200.0,
+                    "replicas": 2, "seed": 5}}
+    case = case_from_dict(raw)
+    seen = {}
+    _, me = run_auto_with(case, tmp_path / "r.h5",
+                          lambda lv: _vals({"G13": 80.0, "G14": 100.0, "R14": 130.0}[lv]), seen)
+    assert me.chosen == "DSMC"
+    with h5py.File(tmp_path / "r.h5", "r") as f:
+        js = json.loads(f.attrs["dsmc"])
+        err = f["errors/T_star"][()][[4, 5]].mean()
+    d = js["diagnostics"]
+    assert d["replicas"] == 2 and len(d["replica_centre_T_star"]) == 2
+    assert js["params"].get("start") is None and js["params"]["t_transient"] == 20.0
+    T_c = me.levels[-1]["centre"]["T_star"]
+    assert me.estimate == pytest.approx(err / T_c, rel=1e-12)
+    assert me.levels[-1]["runs"][-1]["standard_error"] == pytest.approx(me.estimate, rel=1e-9)
+    assert np.isfinite(me.estimate) and me.estimate > 0

@@ -594,8 +594,16 @@ def test_replica_error_matches_the_spread_of_independent_runs():
     c = dc.centre_cells(8)
     one = _run(t_average=100.0, seed=41, **_THERMAL)
     assert d["replica_centre_T_star"][1] == np.mean(one.fields["T_star"][c])
+    reps = [_run(t_average=100.0, seed=40 + i, **_THERMAL) for i in (0, 2, 3)]
+    reps.insert(1, one)
+    for key in ("rho", "P_xx", "P_xy", "q_y"):
+        np.testing.assert_allclose(r.fields[key], np.mean([x.fields[key] for x in reps], 0),
+                                   rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(r.fields["T_star"], (r.fields["P_xx"] + r.fields["P_yy"]
+                                                    + r.fields["P_zz"]) / (3 * r.fields["rho"]),
+                               rtol=1e-12)
     assert np.mean(r.fields["T_star"][c]) == pytest.approx(np.mean(d["replica_centre_T_star"]),
-                                                           rel=1e-12)
+                                                           rel=1e-2)
     assert d["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
     indep = [np.mean(_run(t_average=100.0, seed=100 + i, **_THERMAL).fields["T_star"][c])
              for i in range(16)]

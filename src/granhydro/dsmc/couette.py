@@ -847,7 +847,8 @@ def combine_replicas(results: list[CouetteDSMCResult], target_error: float | Non
                      wall_time: float | None = None) -> CouetteDSMCResult:
     """One result from independent replicas (:func:`run_replicas`).
 
-    Fields are the plain mean over the ``k`` replicas.  Their standard error pools two
+    Fields are the plain mean over the ``k`` replicas (``T_star`` is ``tr P/(3 rho)`` of the
+    combined ``P`` and ``rho``, as ``granhydro inspect`` reads it).  Their standard error pools two
     estimates of the variance of that mean by their degrees of freedom: the block-jackknife
     errors of the replicas, ``sqrt(sum err_i^2)/k`` (``sum (n_blocks_i - 1)`` degrees of
     freedom), and the spread of the replica means, ``std(mean_i, ddof=1)/sqrt(k)``
@@ -872,6 +873,9 @@ def combine_replicas(results: list[CouetteDSMCResult], target_error: float | Non
         fields[key], errors[key] = m, e
         if key == "T_star":
             eb_c, es_c = float(np.mean(eb[c])), float(np.mean(es[c]))
+    # T* of the combined stress and density (as granhydro inspect computes it from the file)
+    fields["T_star"] = (fields["P_xx"] + fields["P_yy"] + fields["P_zz"]) / (
+        3.0 * fields["rho"] * units.shear_unit(_GAMMA))
     Tc = np.array([float(np.mean(r.fields["T_star"][c])) for r in results])
     Tce = np.array([float(np.mean(r.errors["T_star"][c])) for r in results])
     mT, mTe, _, _ = _pooled(np.array([r.diagnostics["mean_T_star"] for r in results]),
