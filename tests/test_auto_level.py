@@ -280,7 +280,7 @@ def test_auto_dsmc_rung_with_replicas(tmp_path):
     raw = {"model": {"level": "auto", "accuracy": 0.05, "e": 0.9, "St": 10.0, "phi": 0.01},
            "geometry": {"kind": "couette", "H_lambda": 5.0, "N": 10},
            "dsmc": {"n_particles": 300, "dt": 0.05, "t_transient": 20.0, "t_average": 200.0,
-                    "replicas": 2, "seed": 5}}
+                    "replicas": 2, "seed": 5, "t_average_max": 1000.0}}
     case = case_from_dict(raw)
     seen = {}
     _, me = run_auto_with(case, tmp_path / "r.h5",
@@ -296,3 +296,6 @@ def test_auto_dsmc_rung_with_replicas(tmp_path):
     assert me.estimate == pytest.approx(err / T_c, rel=1e-12)
     assert me.levels[-1]["runs"][-1]["standard_error"] == pytest.approx(me.estimate, rel=1e-9)
     assert np.isfinite(me.estimate) and me.estimate > 0
+    # the auto level's target is the accuracy; the case's cap applies to it
+    assert js["params"]["target_error"] == 0.05
+    assert max(d["replica_t_average"]) <= 1000.0 * 1.01

@@ -51,8 +51,8 @@ A case file selects the scene and nothing more than it needs::
     seed = 0                # random seed
     target_error = 0.01     # optional: average in chunks until the relative standard error of
                             # the centre T* is <= this, in (0, 1) (granhydro.dsmc.couette)
-    t_average_max = 16000.0 # optional, with target_error: cap of the averaging time (>=
-                            # t_average; default 16 t_average)
+    t_average_max = 16000.0 # optional, with target_error (or model.level = "auto"): cap of
+                            # the averaging time (>= t_average; default 16 t_average)
     replicas = 1            # independent replicas (seeds seed, seed+1, ...) run in parallel
                             # processes and combined, integer in [1, 64]
 """
@@ -286,7 +286,7 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
     if "dsmc" in raw and method != "dsmc" and not auto:
         raise CaseFileError("a [dsmc] table needs 'solver.method' = \"dsmc\" (or model.level "
                             "= \"auto\", which may escalate to the DSMC)")
-    _check_dsmc(c["dsmc"])
+    _check_dsmc(c["dsmc"], auto)
     case = Case(model=model, T_star=float(c["initial"]["T_star"]), t_end=float(run["t_end"]),
                 interval=float(run["interval"]), tolerance=float(run["tolerance"]),
                 output=out_path, source=source, raw=raw, method=method, dsmc=dict(c["dsmc"]),
@@ -300,16 +300,18 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
 MAX_REPLICAS = 64
 
 
-def _check_dsmc(d: dict) -> None:
+def _check_dsmc(d: dict, auto: bool = False) -> None:
     """Ranges of the incremental-averaging and replica keys of [dsmc] (errors name the key
-    and its range; the other keys are range-checked by the DSMC itself)."""
+    and its range; the other keys are range-checked by the DSMC itself).  With ``model.level
+    = "auto"`` the target is ``model.accuracy``, so ``t_average_max`` needs no
+    ``target_error``."""
     te = d["target_error"]
     if te is not None and not (math.isfinite(te) and 0.0 < te < 1.0):
         raise CaseFileError(f"'dsmc.target_error' = {te!r} must be a relative standard error in "
                             "the open range (0, 1), e.g. 0.01")
     tm = d["t_average_max"]
     if tm is not None:
-        if te is None:
+        if te is None and not auto:
             raise CaseFileError("'dsmc.t_average_max' caps the incremental averaging: it needs "
                                 "'dsmc.target_error'")
         ta = d["t_average"]
