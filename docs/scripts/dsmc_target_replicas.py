@@ -77,6 +77,35 @@ def main(target: float = 0.01, replicas: int = 2) -> None:
                 for c in r.diagnostics["chunks"]))
 
 
+def calibrate(n_runs: int = 60) -> None:
+    """Block error against the spread of independent runs, on the small thermal-wall channel
+    of tests/dsmc/test_couette.py (e = 0.9, St = inf, H = 4 lambda, 8 cells, 1000 particles,
+    T_w* = 200, dt = 0.1, transient 20, average 100; seeds 1000, 1001, ...).
+
+        PYTHONPATH=src python docs/scripts/dsmc_target_replicas.py calibrate [n_runs]
+    """
+    from granhydro import units
+
+    H = 4 * units.mean_free_path(units.number_density(0.01))
+    c = dc.centre_cells(8)
+    T, E = [], []
+    for i in range(n_runs):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            r = dc.run_couette(0.9, float("inf"), 0.01, H, 8, walls="maxwell", T_w_star=200.0,
+                               T0_star=200.0, n_particles=1000, dt=0.1, t_transient=20.0,
+                               t_average=100.0, seed=1000 + i, on_unsteady="return")
+        T.append(float(np.mean(r.fields["T_star"][c])))
+        E.append(float(np.mean(r.errors["T_star"][c])))
+    T, E = np.array(T), np.array(E)
+    s = T.std(ddof=1)
+    print(f"{n_runs} runs: centre T* {T.mean():.1f}; spread {s:.2f} +/- "
+          f"{s / np.sqrt(2 * (n_runs - 1)):.2f}; rms block error {np.sqrt((E ** 2).mean()):.2f}")
+
+
 if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "calibrate":
+        calibrate(int(sys.argv[2]) if len(sys.argv) > 2 else 60)
+        sys.exit(0)
     main(float(sys.argv[1]) if len(sys.argv) > 1 else 0.01,
          int(sys.argv[2]) if len(sys.argv) > 2 else 2)
