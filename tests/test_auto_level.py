@@ -197,7 +197,7 @@ def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     """A rarefied suspension (H = 5 lambda) where the moment levels differ by over 20 %: at
     accuracy 0.2 the ladder escalates to the DSMC (500 particles, a short average); the
     stored run is the particle run, its estimate the relative standard error of centre T*
-    stored with it (errors/T_star), and it starts from R14's centre temperature."""
+    stored with it (errors/T_star), and it starts from R14's profile (warm start)."""
     import h5py
     import numpy as np
 
@@ -218,13 +218,20 @@ def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     assert all(r["difference"] > 0.2 for r in me["levels"][1:3])
     with h5py.File(out, "r") as f:
         err = float(np.mean(f["errors/T_star"][()][[4, 5]]))
+        dpar = json.loads(f.attrs["dsmc"])["params"]
+    # warm-started from R14's stored profile, with the case's explicit transient
+    assert dpar["start"] == "profile" and dpar["t_transient"] == 20.0
     T = me["levels"][-1]["centre"]["T_star"]
     assert me["estimate"] == pytest.approx(err / T, rel=1e-12) and me["estimate"] < 0.2
-    runs = me["levels"][-1]["runs"]        # the pilot averages a quarter of t_average
+    # one run, averaged in chunks: the first is a quarter of t_average; it stops at the first
+    # chunk whose centre T* error is <= the accuracy with >= 8 blocks (or at 16 t_average)
+    runs = me["levels"][-1]["runs"]
     assert runs[0]["t_average"] == pytest.approx(100.0)
-    first_ok = runs[0]["standard_error"] <= 0.2 and runs[0]["n_blocks"] >= 8
-    assert len(runs) == (1 if first_ok else 2) and runs[-1]["standard_error"] == me["estimate"]
-    assert run.parameters["dsmc"]["t_average"] == pytest.approx(runs[-1]["t_average"])
+    ok = [r["standard_error"] <= 0.2 and r["n_blocks"] >= 8 for r in runs]
+    assert not any(ok[:-1]) and (ok[-1] or runs[-1]["t_average"] >= 16 * 400.0)
+    assert runs[-1]["standard_error"] == pytest.approx(me["estimate"], rel=1e-9)
+    assert dpar["t_average"] == pytest.approx(runs[-1]["t_average"])
+    assert [r["t_average"] for r in runs] == sorted(r["t_average"] for r in runs)
     assert cli(["inspect", str(out)]) == 0
     text = capsys.readouterr().out
     assert "model      DSMC " in text and "chosen DSMC" in text
@@ -260,3 +267,35 @@ def run_auto_with(case, out, measure, seen):
         res = auto_level.run_auto(case, out, measure=measure)
     seen["g0"] = load_run(out).parameters["model"]["g0"]
     return res
+
+
+def test_auto_dsmc_rung_with_replicas(tmp_path):
+    """Fake moment levels that disagree, dsmc.replicas = 2: the DSMC rung is one combined run
+    of two replicas (stored replica count and per-replica centre T*), its estimate is the
+    stored combined relative error of the centre T*, and without a real moment run to start
+    from it starts uniform at the best level's centre T* (case transient)."""
+    import h5py
+    import numpy as np
+
+    raw = {"model": {"level": "auto", "accuracy": 0.05, "e": 0.9, "St": 10.0, "phi": 0.01},
+           "geometry": {"kind": "couette", "H_lambda": 5.0, "N": 10},
+           "dsmc": {"n_particles": 300, "dt": 0.05, "t_transient": 20.0, "t_average": 200.0,
+                    "replicas": 2, "seed": 5, "t_average_max": 1000.0}}
+    case = case_from_dict(raw)
+    seen = {}
+    _, me = run_auto_with(case, tmp_path / "r.h5",
+                          lambda lv: _vals({"G13": 80.0, "G14": 100.0, "R14": 130.0}[lv]), seen)
+    assert me.chosen == "DSMC"
+    with h5py.File(tmp_path / "r.h5", "r") as f:
+        js = json.loads(f.attrs["dsmc"])
+        err = f["errors/T_star"][()][[4, 5]].mean()
+    d = js["diagnostics"]
+    assert d["replicas"] == 2 and len(d["replica_centre_T_star"]) == 2
+    assert js["params"].get("start") is None and js["params"]["t_transient"] == 20.0
+    T_c = me.levels[-1]["centre"]["T_star"]
+    assert me.estimate == pytest.approx(err / T_c, rel=1e-12)
+    assert me.levels[-1]["runs"][-1]["standard_error"] == pytest.approx(me.estimate, rel=1e-9)
+    assert np.isfinite(me.estimate) and me.estimate > 0
+    # the auto level's target is the accuracy; the case's cap applies to it
+    assert js["params"]["target_error"] == 0.05
+    assert max(d["replica_t_average"]) <= 1000.0 * 1.01

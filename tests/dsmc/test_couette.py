@@ -387,3 +387,256 @@ def test_cli_shear_dsmc_quench_exits_2(capsys):
                        "200", "--t-average", "100", "--no-enskog"])
     assert rc == 2
     assert "quenches" in capsys.readouterr().err
+
+
+# ---- warm start from a moment profile (issue 12) -------------------------------------------
+def _profile(H, M=12):
+    """A smooth, sheared, anisotropic profile on M cell centres."""
+    y = -0.5 * H + (np.arange(M) + 0.5) * H / M
+    s = y / (0.5 * H)
+    rho = 1.0 + 0.6 * s ** 2
+    T = 150.0 - 80.0 * s ** 2
+    return dc.InitialProfile(y=y, rho=rho, u_x=G * y + 3.0 * s ** 3,
+                             P_xx=rho * 1.3 * T, P_yy=rho * 0.8 * T, P_zz=rho * 0.9 * T,
+                             P_xy=-rho * 0.3 * T)
+
+
+def test_warm_start_sampler_reproduces_the_requested_moments():
+    """Positions follow rho(y) (bin counts against the quadrature of the interpolated rho,
+    within 5 binomial sigma), and in each of 8 bins the sample mean velocity and the sample
+    covariance equal the requested u_x e_x and P/rho averaged over the bin's particles within
+    5 standard errors computed from the bin's count."""
+    from scipy.integrate import quad
+
+    H = 4 * LAM
+    p = _profile(H)
+    N = 200_000
+    y, v = dc.sample_profile(p, H, N, np.random.default_rng(5))
+    assert y.shape == (N,) and v.shape == (N, 3)
+    assert np.all(np.abs(y) <= H / 2)
+    edges = np.linspace(-H / 2, H / 2, 9)
+    f = lambda x: np.interp(x, p.y, p.rho)
+    total = quad(f, -H / 2, H / 2, points=p.y, limit=200)[0]
+    counts = np.histogram(y, edges)[0]
+    for k in range(8):
+        pk = quad(f, edges[k], edges[k + 1], points=p.y, limit=200)[0] / total
+        assert abs(counts[k] - N * pk) < 5 * math.sqrt(N * pk * (1 - pk)) + 1
+        sel = (y >= edges[k]) & (y < edges[k + 1])
+        nb, yb, vb = sel.sum(), y[sel], v[sel]
+        T = {c: np.interp(yb, p.y, getattr(p, f"P_{c}") / p.rho) for c in ("xx", "yy", "zz", "xy")}
+        want_mean = np.array([np.interp(yb, p.y, p.u_x).mean(), 0.0, 0.0])
+        C = vb - np.stack([np.interp(yb, p.y, p.u_x), 0 * yb, 0 * yb], 1)
+        for a in range(3):
+            se = math.sqrt(np.mean(T[("xx", "yy", "zz")[a]]) / nb)
+            assert abs(vb[:, a].mean() - want_mean[a]) < 5 * se
+        cov = C.T @ C / nb
+        Tm = np.array([[T["xx"].mean(), T["xy"].mean(), 0], [T["xy"].mean(), T["yy"].mean(), 0],
+                       [0, 0, T["zz"].mean()]])
+        d = np.diag(Tm)
+        se = np.sqrt((np.outer(d, d) + Tm ** 2) / nb)
+        assert np.all(np.abs(cov - Tm) < 5 * se)
+    # no mean c_y or c_z at all (removed, as for the uniform start)
+    assert abs(v[:, 1].mean()) < 1e-9 and abs(v[:, 2].mean()) < 1e-9
+
+
+def test_warm_start_bad_profile_names_the_problem():
+    H = 4 * LAM
+    p = _profile(H)
+    with pytest.raises(ParameterError, match="positive definite"):
+        _run(initial_profile=dataclasses.replace(p, P_xy=10 * p.P_xx))
+    with pytest.raises(ParameterError, match="rho"):
+        _run(initial_profile=dataclasses.replace(p, rho=-p.rho))
+    with pytest.raises(ParameterError, match="misses .*P_zz"):
+        _run(initial_profile={k: getattr(p, k) for k in ("y", "rho", "u_x", "P_xx", "P_yy",
+                                                         "P_xy")})
+
+
+def test_warm_start_from_a_steady_dsmc_state_stays_there():
+    """Started from the time-averaged profiles of a converged run, a second run with a
+    transient of the default warm_transient (at least a few collision times) averages to the
+    same channel temperature within errors (+1 %), and keeps the mass n H exactly."""
+    base = dict(t_average=150.0, n_particles=1500)
+    ref = _run(t_transient=60.0, seed=2, **base)
+    prof = {k: ref.fields[k] for k in dc.PROFILE_KEYS} | {"y": ref.y}
+    t_w = dc.warm_transient(dc.InitialProfile.from_mapping(prof), PHI, 4 * LAM)
+    assert t_w >= dc.WARM_MIN_COLLISION_TIMES * 1.0
+    warm = _run(initial_profile=prof, t_transient=None, seed=3, **base)
+    assert warm.params["t_transient"] == pytest.approx(t_w) and warm.params["start"] == "profile"
+    T, Te = warm.diagnostics["mean_T_star"], warm.diagnostics["mean_T_star_err"]
+    Tr, Tre = ref.diagnostics["mean_T_star"], ref.diagnostics["mean_T_star_err"]
+    assert abs(T - Tr) < 4 * math.hypot(Te, Tre) + 0.01 * Tr
+    assert warm.diagnostics["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
+
+
+# ---- incremental averaging to a requested standard error (issue 12) ------------------------
+#: a dry channel between thermal walls: short autocorrelation time (~1.4/gamma_dot), so 100/
+#: gamma_dot give >= 8 blocks
+_THERMAL = dict(St=math.inf, walls="maxwell", T_w_star=200.0, T0_star=200.0, dt=0.1)
+
+def _centre_rel_err(r):
+    c = dc.centre_cells(r.y.size)
+    return float(np.mean(r.errors["T_star"][c]) / np.mean(r.fields["T_star"][c]))
+
+
+def test_target_met_by_the_first_chunk_is_the_plain_run_bit_for_bit():
+    """A target the first chunk already meets stops there: the profiles and errors equal those
+    of the run without target_error bit-for-bit, and the recorded chunk error is the stored
+    relative error of the centre T*."""
+    a = _run(t_average=100.0, seed=4, **_THERMAL)
+    b = _run(t_average=100.0, seed=4, target_error=0.5, **_THERMAL)
+    for k in list(dc.FIELDS) + ["T_star"]:
+        np.testing.assert_array_equal(a.fields[k], b.fields[k])
+        np.testing.assert_array_equal(a.errors[k], b.errors[k])
+    ch = b.diagnostics["chunks"]
+    assert len(ch) == 1 and b.diagnostics["target_met"]
+    assert ch[0]["standard_error"] == pytest.approx(_centre_rel_err(a), rel=1e-12)
+
+
+def test_target_error_stops_at_the_inverse_square_root_time():
+    """Halving the error of a 100/gamma_dot average needs about 4x the time (error ~ t^-1/2):
+    the run with target_error = err0/2 (same seed, so the same first chunk) stops with the
+    stored error <= target after about t0 (err0/target)^2 = 4 t0 (chunks at most double the
+    time, so between 2 t0 and twice the 1.1-margin prediction); err sqrt(t) is constant within
+    the scatter of block error estimates (factor 1.6 for >= 8 blocks).  The sub-block merges keep the mass n H exact."""
+    t0 = 100.0
+    a = _run(t_average=t0, seed=6, **_THERMAL)
+    e0 = _centre_rel_err(a)
+    assert a.diagnostics["n_blocks"] >= 8
+    target = e0 / 2
+    b = _run(t_average=t0, seed=6, target_error=target, t_average_max=40 * t0, **_THERMAL)
+    e1, t1 = _centre_rel_err(b), b.params["t_average"]
+    assert b.diagnostics["target_met"] and e1 <= target
+    assert b.diagnostics["chunks"][-1]["standard_error"] == pytest.approx(e1, rel=1e-12)
+    assert b.diagnostics["chunks"][0]["standard_error"] == pytest.approx(e0, rel=1e-12)
+    assert 2.0 * t0 <= t1 <= 2 * 1.1 * 4 * t0
+    assert 1 / 1.6 < (e1 * math.sqrt(t1)) / (e0 * math.sqrt(t0)) < 1.6
+    assert b.diagnostics["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
+    assert b.T_series.size == round((b.params["t_transient"] + t1) / 0.1)
+
+
+def test_target_error_cap_warns_and_says_so():
+    """An unreachable target stops at t_average_max (rounded up to a whole sub-block) with a
+    RuntimeWarning naming the target, and diagnostics say it was not met."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        r = dc.run_couette(0.9, 5.0, PHI, 4 * LAM, 8, n_particles=1000, dt=0.05,
+                           t_transient=20.0, t_average=50.0, seed=1, T0_star=200.0,
+                           on_unsteady="return", target_error=1e-4, t_average_max=120.0)
+    assert any("target_error = 0.0001 not reached" in str(w.message) for w in rec)
+    assert not r.diagnostics["target_met"]
+    assert 120.0 - 1e-9 <= r.params["t_average"] <= 1.05 * 120.0
+    with pytest.raises(ParameterError, match="target_error"):
+        _run(target_error=1.5)
+    with pytest.raises(ParameterError, match="t_average_max"):
+        _run(target_error=0.1, t_average_max=10.0)
+    with pytest.raises(ParameterError, match="needs target_error"):
+        _run(t_average_max=1000.0)
+
+
+@pytest.mark.parametrize("key,val,msg", [
+    ("target_error", 0.0, r"'dsmc\.target_error' = 0\.0 must be .* open range \(0, 1\)"),
+    ("target_error", 1.0, r"'dsmc\.target_error' = 1\.0 must be .* open range \(0, 1\)"),
+    ("target_error", "x", r"'dsmc\.target_error' must be of type"),
+    ("t_average_max", 50.0, r"'dsmc\.t_average_max' = 50\.0 must be .* range \[dsmc\.t_average"),
+    ("replicas", 0, r"'dsmc\.replicas' = 0 must be an integer in the range \[1, 64\]"),
+    ("replicas", 65, r"'dsmc\.replicas' = 65 must be an integer in the range \[1, 64\]"),
+    ("replicas", 2.0, r"'dsmc\.replicas' must be of type int"),
+])
+def test_case_file_checks_the_new_dsmc_keys(key, val, msg):
+    import tomllib
+
+    from granhydro.case import case_from_dict
+    from granhydro.errors import CaseFileError
+
+    raw = tomllib.loads(_CASE)
+    raw["dsmc"][key] = val
+    if key == "t_average_max":
+        raw["dsmc"]["target_error"] = 0.05
+    with pytest.raises(CaseFileError, match=msg):
+        case_from_dict(raw)
+    raw = tomllib.loads(_CASE)
+    raw["dsmc"]["t_average_max"] = 500.0
+    with pytest.raises(CaseFileError, match=r"'dsmc\.t_average_max' .* needs 'dsmc\.target_error'"):
+        case_from_dict(raw)
+
+
+# ---- independent replicas in parallel processes (issue 12) ---------------------------------
+def _replicas(k, **kw):
+    base = dict(e=0.9, phi=PHI, H=4 * LAM, n_cells=8, n_particles=1000, t_transient=20.0,
+                t_average=100.0, seed=1, on_unsteady="return", **_THERMAL)
+    base.update(kw)
+    with _quiet():
+        return dc.run_replicas(base.pop("e"), base.pop("St"), base.pop("phi"), base.pop("H"),
+                               base.pop("n_cells"), replicas=k, **base)
+
+
+def test_one_replica_is_the_plain_run_bit_for_bit():
+    a = _run(t_average=100.0, seed=8, **_THERMAL)
+    b = _replicas(1, seed=8)
+    for k in list(dc.FIELDS) + ["T_star"]:
+        np.testing.assert_array_equal(a.fields[k], b.fields[k])
+        np.testing.assert_array_equal(a.errors[k], b.errors[k])
+
+
+def test_replica_error_matches_the_spread_of_independent_runs():
+    """k = 4 replicas in processes: replica i is the plain run with seed + i (bit-for-bit in
+    its centre T*), the combined profiles are the replica means, the mass stays n H; and the
+    combined standard error of the centre T* matches the scatter of independent 4-run means,
+    estimated from 16 further plain runs (std/sqrt(4); its own relative uncertainty is
+    ~18 %, so a factor 2 is allowed)."""
+    k = 4
+    r = _replicas(k, seed=40)
+    d = r.diagnostics
+    assert d["replicas"] == k and d["replica_seeds"] == [40, 41, 42, 43]
+    assert r.params["replicas"] == k
+    c = dc.centre_cells(8)
+    one = _run(t_average=100.0, seed=41, **_THERMAL)
+    assert d["replica_centre_T_star"][1] == np.mean(one.fields["T_star"][c])
+    reps = [_run(t_average=100.0, seed=40 + i, **_THERMAL) for i in (0, 2, 3)]
+    reps.insert(1, one)
+    for key in ("rho", "P_xx", "P_xy", "q_y"):
+        np.testing.assert_allclose(r.fields[key], np.mean([x.fields[key] for x in reps], 0),
+                                   rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(r.fields["T_star"], (r.fields["P_xx"] + r.fields["P_yy"]
+                                                    + r.fields["P_zz"]) / (3 * r.fields["rho"]),
+                               rtol=1e-12)
+    assert np.mean(r.fields["T_star"][c]) == pytest.approx(np.mean(d["replica_centre_T_star"]),
+                                                           rel=1e-2)
+    assert d["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
+    indep = [np.mean(_run(t_average=100.0, seed=100 + i, **_THERMAL).fields["T_star"][c])
+             for i in range(16)]
+    ref = np.std(indep, ddof=1) / math.sqrt(k)
+    err = float(np.mean(r.errors["T_star"][c]))
+    assert 0.5 < err / ref < 2.0
+    # both ingredients are recorded, and each alone is also near the reference
+    for key in ("centre_T_star_err_blocks", "centre_T_star_err_spread"):
+        assert 0.33 < d[key] / ref < 3.0
+
+
+def test_replicas_with_target_error_meet_it_combined(tmp_path):
+    """With target_error each replica averages to target sqrt(k); the combined relative error
+    of the centre T* then meets about the target (the diagnostics say whether it did), and
+    run_case stores the replica count and per-replica centre T* in the file."""
+    import tomllib
+
+    from granhydro.case import case_from_dict
+
+    raw = tomllib.loads(_CASE)
+    raw["dsmc"].update(replicas=2, target_error=0.03, t_average_max=1000.0)
+    case = case_from_dict(raw)
+    with _quiet():
+        res = dc.run_case(case, case.model, tmp_path / "rep.h5")
+    d = res.diagnostics
+    assert d["replicas"] == 2 and len(d["replica_centre_T_star"]) == 2
+    for ch in d["replica_chunks"]:
+        last = ch[-1]
+        assert last["standard_error"] <= 0.03 * math.sqrt(2) or last["t_average"] >= 1000.0
+    assert d["chunks"][-1]["standard_error"] == pytest.approx(_centre_rel_err(res), rel=1e-12)
+    assert d["target_met"] == (d["chunks"][-1]["standard_error"] <= 0.03)
+    with h5py.File(tmp_path / "rep.h5", "r") as f:
+        js = json.loads(f.attrs["dsmc"])
+        assert js["diagnostics"]["replicas"] == 2 and js["params"]["replicas"] == 2
+        assert len(js["diagnostics"]["replica_centre_T_star"]) == 2
+        np.testing.assert_allclose(f["errors"]["T_star"][()], res.errors["T_star"], rtol=1e-15)

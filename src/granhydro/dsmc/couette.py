@@ -62,6 +62,7 @@ after the run into ``n_blocks`` blocks of at least five integrated autocorrelati
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import warnings
@@ -77,13 +78,64 @@ from ..geometry import BC_MAXWELL, BC_PERIODIC, BC_SPECULAR
 from ..levels import get_level
 from .couette_kernels import _MAX_SUB, N_ACC, N_COLL, N_WALL, run_steps
 from .statistics import block_means, choose_n_blocks, integrated_autocorrelation_time, jackknife
-from .statistics import trend_t
+from .statistics import time_for_error, trend_t
 
 #: field names of the output: the G14 Couette set, so that a DSMC run reads like a moment run
 FIELDS = get_level("G14").fields
 #: wall kinds of the kernel (the package's one boundary-condition enumeration)
 _BC_CODES = {"specular": BC_SPECULAR, "maxwell": BC_MAXWELL, "periodic": BC_PERIODIC}
 MIN_PARTICLES = 100
+#: default transient (1/gamma_dot) of the uniform start
+UNIFORM_TRANSIENT = 200.0
+#: default transient (1/gamma_dot) of a warm start from a moment profile (docs/dsmc.md,
+#: "Warm start": measured time to the steady band; see :func:`warm_transient`)
+WARM_TRANSIENT = 50.0
+#: a warm start still discards at least this many of the longest local collision times
+WARM_MIN_COLLISION_TIMES = 5.0
+#: with ``target_error``: blocks (of >= 5 autocorrelation times) the error needs to count
+MIN_BLOCKS = 8
+#: with ``target_error`` and no ``t_average_max``: the cap is this multiple of ``t_average``
+T_AVERAGE_MAX_FACTOR = 16.0
+
+
+def centre_cells(n_cells: int) -> list[int]:
+    """The cell(s) of the channel centre (two for even ``n_cells``; as ``granhydro
+    inspect``)."""
+    return [n_cells // 2] if n_cells % 2 else [n_cells // 2 - 1, n_cells // 2]
+
+
+def centre_T_error(sub: np.ndarray, L: int, av: np.ndarray, yc: np.ndarray, n_ref: float
+                   ) -> tuple[float, int, float]:
+    """Relative block-jackknife standard error of the centre T* from the sub-block sums.
+
+    The blocks are those of the final statistics of :func:`run_couette` (>= 5 integrated
+    autocorrelation times of the channel series ``av``, :func:`choose_n_blocks`), so the value
+    equals ``mean(errors["T_star"][c]) / mean(fields["T_star"][c])`` over the centre cells
+    ``c`` of the finished run.
+
+    Returns
+    -------
+    err : float
+        Relative standard error (inf if undefined).
+    n_blocks : int
+    tau : float
+        Integrated autocorrelation time in steps.
+    """
+    n_sub = sub.shape[0]
+    tau = max(integrated_autocorrelation_time(av[:, 0]),
+              integrated_autocorrelation_time(av[:, 1]))
+    nb = choose_n_blocks(n_sub, tau / L)
+    idx = centre_cells(yc.size)
+    X = sub[:, idx, :].reshape(n_sub, -1) / L
+    bm = block_means(X, nb)
+
+    def obs(mean):
+        F = fields_from_sums(mean.reshape(len(idx), N_ACC), yc[idx], n_ref)
+        return (F[3] + F[4] + F[5]) / (3.0 * F[0])
+
+    val, err = jackknife(bm, obs)
+    rel = float(np.mean(err) / abs(np.mean(val)))
+    return (rel if math.isfinite(rel) else math.inf), int(nb), float(tau)
 _GAMMA = units.GAMMA_DOT_REDUCED
 _SIGMA = 1.0
 #: components of the collisional (virial) stress, in the kernel's order
@@ -173,6 +225,159 @@ def fields_from_sums(S: np.ndarray, y: np.ndarray, n_ref: float, gamma_dot: floa
 
 
 # ------------------------------------------------------------------------------------
+# warm start
+# ------------------------------------------------------------------------------------
+#: the profile fields an initial profile needs (cell-centre values)
+PROFILE_KEYS = ("rho", "u_x", "P_xx", "P_yy", "P_zz", "P_xy")
+
+
+@dataclass
+class InitialProfile:
+    """An initial state for :func:`run_couette`: moment profiles on points ``y``.
+
+    Attributes
+    ----------
+    y : ndarray, shape (M,)
+        Increasing positions (cell centres of the moment grid, ``sigma``); values beyond the
+        first and last point are held constant up to the walls.
+    rho, u_x, P_xx, P_yy, P_zz, P_xy : ndarray, shape (M,)
+        Density (only its shape matters: the particles keep the channel's mean ``n``), mean
+        velocity and kinetic stress in the units of the DSMC output (``P/rho`` in
+        ``(gamma_dot sigma/2)^2``); ``P_xz = P_yz = 0``.
+    """
+
+    y: np.ndarray
+    rho: np.ndarray
+    u_x: np.ndarray
+    P_xx: np.ndarray
+    P_yy: np.ndarray
+    P_zz: np.ndarray
+    P_xy: np.ndarray
+
+    @classmethod
+    def from_mapping(cls, d) -> "InitialProfile":
+        """From a dict (or any mapping) with ``y`` and :data:`PROFILE_KEYS`."""
+        missing = [k for k in ("y",) + PROFILE_KEYS if k not in d]
+        if missing:
+            raise ParameterError(f"initial_profile misses {', '.join(missing)} (needs y and "
+                                 f"{', '.join(PROFILE_KEYS)})")
+        return cls(**{k: np.asarray(d[k], dtype=float) for k in ("y",) + PROFILE_KEYS})
+
+    @classmethod
+    def from_run(cls, run) -> "InitialProfile":
+        """The last stored profile of a run (:func:`granhydro.results.load_run` result or
+        path), e.g. a steady moment solution."""
+        from ..results import load_run
+
+        if not hasattr(run, "data"):
+            run = load_run(run)
+        last = run.last()
+        missing = [k for k in PROFILE_KEYS if k not in last]
+        if missing:
+            raise ParameterError(f"{run.path}: the run stores no {', '.join(missing)}; a warm "
+                                 "start needs " + ", ".join(PROFILE_KEYS))
+        return cls(y=np.asarray(run.y, dtype=float),
+                   **{k: np.asarray(last[k], dtype=float) for k in PROFILE_KEYS})
+
+    def check(self) -> "InitialProfile":
+        """Shapes, finiteness, increasing ``y``, ``rho > 0`` and a positive-definite ``P``."""
+        M = self.y.size
+        if M < 1 or self.y.ndim != 1:
+            raise ParameterError("initial_profile.y must be a 1-D array of positions")
+        for k in PROFILE_KEYS:
+            a = getattr(self, k)
+            if a.shape != (M,):
+                raise ParameterError(f"initial_profile.{k} has shape {a.shape}, y has ({M},)")
+            if not np.all(np.isfinite(a)):
+                raise ParameterError(f"initial_profile.{k} is not finite everywhere")
+        if M > 1 and not np.all(np.diff(self.y) > 0):
+            raise ParameterError("initial_profile.y must increase strictly")
+        if not np.all(self.rho > 0):
+            raise ParameterError("initial_profile.rho must be > 0 everywhere")
+        Txx, Tyy, Tzz = self.P_xx / self.rho, self.P_yy / self.rho, self.P_zz / self.rho
+        Txy = self.P_xy / self.rho
+        if not (np.all(Txx > 0) and np.all(Tzz > 0) and np.all(Txx * Tyy - Txy ** 2 > 0)):
+            raise ParameterError("initial_profile: P is not positive definite everywhere")
+        return self
+
+
+def _as_profile(p) -> InitialProfile:
+    if isinstance(p, InitialProfile):
+        return p.check()
+    if hasattr(p, "keys"):
+        return InitialProfile.from_mapping(p).check()
+    raise ParameterError(f"initial_profile must be an InitialProfile or a dict of arrays, got "
+                         f"{type(p).__name__}")
+
+
+def warm_transient(profile: InitialProfile, phi: float, H: float) -> float:
+    """Default transient (``1/gamma_dot``) of a warm start: :data:`WARM_TRANSIENT`, but at
+    least :data:`WARM_MIN_COLLISION_TIMES` of the longest local collision time of the profile,
+    ``gamma_dot/nu`` with the hard-sphere rate ``nu = 4 n sigma^2 sqrt(pi T)`` (``n`` the local
+    number density: the profile's ``rho`` scaled to the mean ``6 phi/pi``)."""
+    p = profile
+    n_mean = units.number_density(phi)
+    if p.y.size > 1:
+        w = np.interp(np.linspace(-0.5 * H, 0.5 * H, 1025), p.y, p.rho).mean()
+    else:
+        w = float(p.rho[0])
+    n_loc = n_mean * p.rho / w
+    T = (p.P_xx + p.P_yy + p.P_zz) / (3.0 * p.rho)
+    nu = 4.0 * n_loc * _SIGMA ** 2 * np.sqrt(math.pi * T)
+    t_coll = float(np.max(_GAMMA / nu))
+    return max(WARM_TRANSIENT, WARM_MIN_COLLISION_TIMES * t_coll)
+
+
+def sample_profile(profile: InitialProfile, H: float, n_particles: int,
+                   rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Particles distributed like a moment profile (the warm start of :func:`run_couette`).
+
+    Positions: density proportional to ``rho(y)`` (linear interpolation between the points,
+    constant beyond them), sampled by inverting its cumulative integral on a fine grid at
+    stratified uniform numbers ``(i + U_i)/N``.  Velocities: Gaussian with mean ``u_x(y) e_x``
+    and covariance ``P(y)/rho(y)`` (interpolated to the particle), ``c = u + L z`` with ``L``
+    the Cholesky factor of the 3x3 tensor (``P_xz = P_yz = 0``) and ``z`` standard normal; the
+    particle mean of ``L z`` is removed (as for the uniform start: no mean ``c_y``, which the
+    Lees–Edwards cell would conserve forever).
+
+    Returns
+    -------
+    y : ndarray (N,), v : ndarray (N, 3)
+    """
+    N = int(n_particles)
+    M = max(2048, 16 * profile.y.size)
+    yg = np.linspace(-0.5 * H, 0.5 * H, M + 1)
+    rg = np.interp(yg, profile.y, profile.rho)
+    cdf = np.concatenate([[0.0], np.cumsum(0.5 * (rg[1:] + rg[:-1]) * np.diff(yg))])
+    cdf /= cdf[-1]
+    u = (np.arange(N) + rng.random(N)) / N
+    # exact inverse of the piecewise-quadratic cumulative integral within each fine interval
+    j = np.clip(np.searchsorted(cdf, u, side="right") - 1, 0, M - 1)
+    h = yg[1] - yg[0]
+    a0, a1 = rg[j], rg[j + 1]
+    total = 0.5 * (rg[1:] + rg[:-1]).sum() * h
+    need = (u - cdf[j]) * total          # area to cover inside interval j
+    slope = (a1 - a0) / h
+    # root of a0 s + slope s^2/2 = need in the cancellation-free form
+    s = 2.0 * need / (a0 + np.sqrt(np.maximum(a0 * a0 + 2.0 * slope * need, 0.0)))
+    y = np.clip(yg[j] + np.clip(s, 0.0, h), -0.5 * H, 0.5 * H)
+    Txx = np.interp(y, profile.y, profile.P_xx / profile.rho)
+    Tyy = np.interp(y, profile.y, profile.P_yy / profile.rho)
+    Tzz = np.interp(y, profile.y, profile.P_zz / profile.rho)
+    Txy = np.interp(y, profile.y, profile.P_xy / profile.rho)
+    l11 = np.sqrt(Txx)
+    l21 = Txy / l11
+    l22 = np.sqrt(np.maximum(Tyy - l21 * l21, 0.0))
+    l33 = np.sqrt(Tzz)
+    z = rng.standard_normal((N, 3))
+    noise = np.stack([l11 * z[:, 0], l21 * z[:, 0] + l22 * z[:, 1], l33 * z[:, 2]], axis=1)
+    noise -= noise.mean(axis=0)
+    v = noise
+    v[:, 0] += np.interp(y, profile.y, profile.u_x)
+    return y, v
+
+
+# ------------------------------------------------------------------------------------
 # driver
 # ------------------------------------------------------------------------------------
 @dataclass
@@ -249,9 +454,12 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 walls: str = "specular", chi: float = 1.0, T_w_star: float = 1.0,
                 wall_speed: float | None = None, initial_slope: float | None = None,
                 T0_star: float = 100.0, n_particles: int = 20000, dt: float = 0.02,
-                t_transient: float = 200.0, t_average: float = 1000.0, seed: int = 0,
+                t_transient: float | None = None, t_average: float = 1000.0, seed: int = 0,
                 enskog: bool = False, enskog_u_time: float = 20.0,
-                on_unsteady: str = "raise", progress: bool = False) -> CouetteDSMCResult:
+                on_unsteady: str = "raise", progress: bool = False,
+                initial_profile: InitialProfile | dict | None = None,
+                target_error: float | None = None, t_average_max: float | None = None,
+                min_blocks: int = MIN_BLOCKS) -> CouetteDSMCResult:
     """DSMC of plane Couette flow (or Lees–Edwards uniform shear) of docs/theory.md §1, docs/couette.md.
 
     Parameters
@@ -276,11 +484,13 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     initial_slope : float, optional
         Initial mean velocity ``u_x = initial_slope * y``; default ``gamma_dot``.
     T0_star : float
-        Initial Maxwellian temperature.
+        Initial Maxwellian temperature (uniform start; unused with ``initial_profile``).
     n_particles : int
         Simulated particles (>= 100).
     dt, t_transient, t_average : float
-        Step, discarded transient and averaging time in ``1/gamma_dot``.
+        Step, discarded transient and averaging time in ``1/gamma_dot``.  ``t_transient``
+        defaults to :data:`UNIFORM_TRANSIENT` (uniform start) or :func:`warm_transient`
+        (``initial_profile`` given).
     seed : int
         Seed of the PCG64 generator driving the run (reproducible).
     enskog : bool
@@ -298,6 +508,28 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         What to do if the averaging window shows a trend.
     progress : bool
         tqdm progress bar.
+    initial_profile : InitialProfile or dict, optional
+        Warm start from moment profiles (e.g. a steady moment solution,
+        :meth:`InitialProfile.from_run`): particles sampled by :func:`sample_profile`
+        instead of the uniform Maxwellian at ``T0_star`` about ``u_x = initial_slope y``.
+        ``None`` (default): the uniform start, bit-for-bit unchanged.
+    target_error : float, optional
+        Incremental averaging: a relative standard error of the centre T* in (0, 1).  The
+        first chunk averages ``t_average``; after each chunk :func:`centre_T_error` (block
+        jackknife, blocks of >= 5 autocorrelation times) is evaluated, and the run stops once
+        it is <= ``target_error`` with at least :data:`MIN_BLOCKS` blocks.  Otherwise the next
+        chunk runs to the total time the ``t^-1/2`` law predicts
+        (:func:`granhydro.dsmc.statistics.time_for_error`, 10 % margin, at least 8 blocks'
+        worth, at most double the time so far), at most ``t_average_max``; when the cap is reached first a ``RuntimeWarning`` says so and
+        ``diagnostics["target_met"]`` is false.  The sub-blocks keep their length ``L``; at
+        400 of them pairs are merged (``L`` doubles), so the blocking stays that of a single
+        run.  ``None`` (default): one fixed average of ``t_average``, bit-for-bit unchanged.
+    t_average_max : float, optional
+        Cap of the averaging time with ``target_error`` (>= ``t_average``; rounded up to a
+        whole sub-block); default :data:`T_AVERAGE_MAX_FACTOR` ``* t_average``.
+    min_blocks : int
+        Blocks the ``target_error`` stop needs (default :data:`MIN_BLOCKS`; :func:`run_replicas`
+        asks each of ``k`` replicas for ``ceil(MIN_BLOCKS/k)``, at least 2).
 
     Returns
     -------
@@ -320,7 +552,12 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     T_w_star = check_range("T_w_star", T_w_star, 0.0, None)
     T0_star = check_range("T0_star", T0_star, 0.0, None)
     dt = check_range("dt", dt, 0.0, None)
-    check_range("t_transient", t_transient, 0.0, None, lo_open=False)
+    if initial_profile is not None:
+        initial_profile = _as_profile(initial_profile)
+    if t_transient is None:
+        t_transient = (UNIFORM_TRANSIENT if initial_profile is None else
+                       warm_transient(initial_profile, phi, H))
+    t_transient = check_range("t_transient", t_transient, 0.0, None, lo_open=False)
     t_average = check_range("t_average", t_average, 0.0, None)
     if isinstance(n_cells, bool) or int(n_cells) != n_cells or n_cells < 1:
         raise ParameterError(f"n_cells = {n_cells!r} must be an integer >= 1")
@@ -331,6 +568,17 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     N = int(n_particles)
     if t_average < 20 * dt:
         raise ParameterError(f"t_average = {t_average:g} must be at least 20 dt = {20 * dt:g}")
+    if target_error is not None:
+        target_error = check_range("target_error", target_error, 0.0, 1.0)
+        t_average_max = (T_AVERAGE_MAX_FACTOR * t_average if t_average_max is None else
+                         check_range("t_average_max", t_average_max, t_average, None,
+                                     lo_open=False))
+        if isinstance(min_blocks, bool) or int(min_blocks) != min_blocks or min_blocks < 2:
+            raise ParameterError(f"min_blocks = {min_blocks!r} must be an integer >= 2")
+        min_blocks = int(min_blocks)
+    elif t_average_max is not None:
+        raise ParameterError("t_average_max caps the incremental averaging: it needs "
+                             "target_error")
     if on_unsteady not in ("raise", "return"):
         raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
     if not isinstance(enskog, (bool, np.bool_)):
@@ -352,13 +600,18 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     n_ref = n * n_cells / N           # density of one particle per cell
 
     rng = np.random.default_rng(seed)
-    # stratified uniform positions (mean y ~ H N^-3/2) and a zero-mean Maxwellian about
-    # u = slope * y: an initial mean c_y would be conserved forever in the Lees–Edwards cell
-    # and wind the particles through the shifted boundary (spurious x-momentum)
-    y = -0.5 * H + H * (np.arange(N) + rng.random(N)) / N
-    v = rng.standard_normal((N, 3)) * math.sqrt(T0_star * u2)
-    v -= v.mean(axis=0)
-    v[:, 0] += slope * y
+    if initial_profile is None:
+        # stratified uniform positions (mean y ~ H N^-3/2) and a zero-mean Maxwellian about
+        # u = slope * y: an initial mean c_y would be conserved forever in the Lees–Edwards
+        # cell and wind the particles through the shifted boundary (spurious x-momentum)
+        y = -0.5 * H + H * (np.arange(N) + rng.random(N)) / N
+        v = rng.standard_normal((N, 3)) * math.sqrt(T0_star * u2)
+        v -= v.mean(axis=0)
+        v[:, 0] += slope * y
+        u_start = slope * yc
+    else:
+        y, v = sample_profile(initial_profile, H, N, rng)
+        u_start = np.interp(yc, initial_profile.y, initial_profile.u_x)
     p0 = v.sum(axis=0) / N
     h = dt / _GAMMA
     n_tr = int(round(t_transient / dt))
@@ -375,8 +628,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     # Enskog shift: running average of the cell-mean c_x (start: the initial profile)
     prof_A = np.zeros((n_cells, 2))
     prof_A[:, 0] = N / n_cells
-    prof_A[:, 1] = prof_A[:, 0] * slope * yc
-    prof_U = slope * yc
+    prof_A[:, 1] = prof_A[:, 0] * u_start
+    prof_U = u_start.copy()
     lam = min(1.0, dt / enskog_u_time)
     pc_sub = np.zeros((n_sub if enskog else 1, n_cells if enskog else 1, N_COLL))
     pc_tr = np.zeros((1, N_COLL))
@@ -403,6 +656,58 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         done += L
         if bar is not None:
             bar.update(L)
+    chunks: list[dict] = []
+    if target_error is not None:
+        # incremental averaging: more sub-blocks of L steps until the centre T* is known to
+        # target_error (or the cap); pairs are merged at 2 _MAX_SUB sub-blocks
+        subs, walls_l = list(sub), list(wall_sub)
+        pcs = list(pc_sub) if enskog else []
+        n_cap = int(math.ceil(t_average_max / dt - 1e-9))
+        while True:
+            err_c, nb_c, tau_c = centre_T_error(np.array(subs), L, series[n_tr:done], yc, n_ref)
+            chunks.append(dict(t_average=n_av * dt, standard_error=err_c, n_blocks=nb_c))
+            if (err_c <= target_error and nb_c >= min_blocks) or n_av >= n_cap:
+                break
+            t_next = time_for_error(n_av * dt, err_c, target_error, tau_c * dt,
+                                    min_blocks=min_blocks)
+            n_goal = min(int(math.ceil(t_next / dt)), n_cap)
+            while done - n_tr < n_goal:
+                if len(subs) >= 2 * _MAX_SUB:       # merge pairs: L doubles
+                    subs = [subs[i] + subs[i + 1] for i in range(0, len(subs), 2)]
+                    walls_l = [walls_l[i] + walls_l[i + 1] for i in range(0, len(walls_l), 2)]
+                    if enskog:
+                        pcs = [pcs[i] + pcs[i + 1] for i in range(0, len(pcs), 2)]
+                    L *= 2
+                if series.shape[0] < done + L:
+                    series = np.concatenate([series, np.empty((max(L, n_goal + n_tr - done,
+                                                                   series.shape[0] // 2), 3))])
+                sb = np.zeros((n_cells, N_ACC))
+                wa = np.zeros((2, N_WALL))
+                pb = np.zeros((n_cells, N_COLL)) if enskog else pc_tr
+                run_steps(y, v, L, *args, wa, sb, True, series[done:done + L], counts, *ens,
+                          pb)
+                subs.append(sb)
+                walls_l.append(wa)
+                if enskog:
+                    pcs.append(pb)
+                wall_acc += wa
+                done += L
+                if bar is not None:
+                    bar.update(L)
+            n_av = done - n_tr
+        series = series[:done]
+        sub, wall_sub = np.array(subs), np.array(walls_l)
+        if enskog:
+            pc_sub = np.array(pcs)
+        n_sub = sub.shape[0]
+        if n_sub * L != n_av:
+            raise AssertionError("sub-block bookkeeping")   # pragma: no cover
+        if chunks[-1]["standard_error"] > target_error or chunks[-1]["n_blocks"] < min_blocks:
+            warnings.warn(
+                f"DSMC Couette: target_error = {target_error:g} not reached: relative standard "
+                f"error of the centre T* {chunks[-1]['standard_error']:.3g} with "
+                f"{chunks[-1]['n_blocks']} blocks after t_average_max = {n_av * dt:g}/gamma_dot;"
+                " raise dsmc.t_average_max or n_particles", RuntimeWarning, stacklevel=2)
     wall_time = time.perf_counter() - t0
     if bar is not None:
         bar.close()
@@ -478,6 +783,11 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     params = dict(e=e, St=St, phi=phi, H=H, N=n_cells, walls=walls, chi=chi, T_w_star=T_w_star,
                   wall_speed=uw, initial_slope=slope, T0_star=T0_star, n_particles=N, dt=dt,
                   t_transient=t_transient, t_average=n_av * dt, seed=seed, enskog=enskog)
+    if initial_profile is not None:
+        params["start"] = "profile"
+    if target_error is not None:
+        params["target_error"] = target_error
+        params["t_average_max"] = t_average_max
     if enskog:
         params["enskog_u_time"] = enskog_u_time
     diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
@@ -489,6 +799,10 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 mean_T_star=float(val[i_wT] / u2), mean_T_star_err=float(err[i_wT] / u2),
                 mass_per_area=mass, mass_per_area_exact=n * H,
                 mean_velocity_initial=p0.tolist(), mean_velocity_final=(v.sum(axis=0) / N).tolist())
+    if target_error is not None:
+        diag["chunks"] = chunks
+        diag["target_met"] = bool(chunks[-1]["standard_error"] <= target_error
+                                  and chunks[-1]["n_blocks"] >= min_blocks)
     fields_d = {k: F[i] for i, k in enumerate(FIELDS)}
     errors_d = {k: Fe[i] for i, k in enumerate(FIELDS)}
     fields_d["T_star"] = Tv / u2
@@ -514,6 +828,176 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     return res
 
 
+# ------------------------------------------------------------------------------------
+# independent replicas
+# ------------------------------------------------------------------------------------
+def _pooled(vals: np.ndarray, errs: np.ndarray, dof_blocks: int) -> tuple[np.ndarray, ...]:
+    """Replica mean of ``vals`` (k, ...) and its standard error: the block estimate
+    ``sqrt(sum err_i^2)/k`` (``dof_blocks`` degrees of freedom) and the spread estimate
+    ``std(vals, ddof=1)/sqrt(k)`` (``k - 1``) pooled by degrees of freedom."""
+    k = vals.shape[0]
+    mean = vals.mean(axis=0)
+    eb2 = (errs ** 2).sum(axis=0) / k ** 2
+    es2 = vals.var(axis=0, ddof=1) / k
+    pooled = np.sqrt(((k - 1) * es2 + dof_blocks * eb2) / (k - 1 + dof_blocks))
+    return mean, pooled, np.sqrt(eb2), np.sqrt(es2)
+
+
+def combine_replicas(results: list[CouetteDSMCResult], target_error: float | None = None,
+                     wall_time: float | None = None) -> CouetteDSMCResult:
+    """One result from independent replicas (:func:`run_replicas`).
+
+    Fields are the plain mean over the ``k`` replicas (``T_star`` is ``tr P/(3 rho)`` of the
+    combined ``P`` and ``rho``, as ``granhydro inspect`` reads it).  Their standard error pools two
+    estimates of the variance of that mean by their degrees of freedom: the block-jackknife
+    errors of the replicas, ``sqrt(sum err_i^2)/k`` (``sum (n_blocks_i - 1)`` degrees of
+    freedom), and the spread of the replica means, ``std(mean_i, ddof=1)/sqrt(k)``
+    (``k - 1``); ``diagnostics`` keeps both for the centre T* (``centre_T_star_err_blocks``,
+    ``_spread``) and the per-replica values (``replica_centre_T_star``,
+    ``replica_mean_T_star``, ``replica_seeds``, ``replica_t_average``).  The block history
+    (``blocks``, ``block_t``) is the replica mean if all replicas have the same blocking, else
+    that of the first replica; ``t``/``T_series`` are the first replica's.  Wall counts
+    (hits, emitted, exchanged momentum) are summed, wall fluxes averaged, their errors
+    combined like the block errors.
+    """
+    k = len(results)
+    r0 = results[0]
+    if k == 1:
+        return r0
+    dof = int(sum(r.diagnostics["n_blocks"] - 1 for r in results))
+    fields, errors = {}, {}
+    c = centre_cells(r0.y.size)
+    for key in r0.fields:
+        m, e, eb, es = _pooled(np.array([r.fields[key] for r in results]),
+                               np.array([r.errors[key] for r in results]), dof)
+        fields[key], errors[key] = m, e
+        if key == "T_star":
+            eb_c, es_c = float(np.mean(eb[c])), float(np.mean(es[c]))
+    # T* of the combined stress and density (as granhydro inspect computes it from the file)
+    fields["T_star"] = (fields["P_xx"] + fields["P_yy"] + fields["P_zz"]) / (
+        3.0 * fields["rho"] * units.shear_unit(_GAMMA))
+    Tc = np.array([float(np.mean(r.fields["T_star"][c])) for r in results])
+    Tce = np.array([float(np.mean(r.errors["T_star"][c])) for r in results])
+    mT, mTe, _, _ = _pooled(np.array([r.diagnostics["mean_T_star"] for r in results]),
+                            np.array([r.diagnostics["mean_T_star_err"] for r in results]), dof)
+    same = all(r.blocks.shape == r0.blocks.shape and np.array_equal(r.block_t, r0.block_t)
+               for r in results)
+    blocks = np.mean([r.blocks for r in results], axis=0) if same else r0.blocks
+    wall = {}
+    for side in r0.wall:
+        w = {}
+        for key in r0.wall[side]:
+            a = np.array([r.wall[side][key] for r in results], dtype=float)
+            if key in ("hits", "emitted", "x_momentum_exchanged"):
+                w[key] = float(a.sum())
+            elif key.endswith("_err"):
+                w[key] = float(np.sqrt((a ** 2).sum()) / k)
+            else:
+                w[key] = float(a.mean())
+        wall[side] = w
+    diag = dict(r0.diagnostics)
+    wt = max(r.diagnostics["wall_time"] for r in results) if wall_time is None else wall_time
+    n_coll = int(sum(r.diagnostics["n_collisions"] for r in results))
+    diag.update(
+        replicas=k, replica_seeds=[int(r.params["seed"]) for r in results],
+        replica_centre_T_star=Tc.tolist(), replica_centre_T_star_err=Tce.tolist(),
+        replica_mean_T_star=[r.diagnostics["mean_T_star"] for r in results],
+        replica_t_average=[r.params["t_average"] for r in results],
+        replica_steady=[bool(r.steady) for r in results],
+        centre_T_star_err_blocks=float(eb_c), centre_T_star_err_spread=float(es_c),
+        n_blocks=int(min(r.diagnostics["n_blocks"] for r in results)),
+        n_blocks_total=int(sum(r.diagnostics["n_blocks"] for r in results)),
+        drift_t=float(max((r.diagnostics["drift_t"] for r in results), key=abs)),
+        drift_change=float(max((r.diagnostics["drift_change"] for r in results), key=abs)),
+        tau_int=float(max(r.diagnostics["tau_int"] for r in results)),
+        n_collisions=n_coll, collisions_per_second=n_coll / max(wt, 1e-12), wall_time=wt,
+        mean_T_star=float(mT), mean_T_star_err=float(mTe),
+        mass_per_area=float(np.mean([r.diagnostics["mass_per_area"] for r in results])))
+    # as granhydro inspect and the auto level read it: mean centre error / mean centre T*
+    rel_c = float(np.mean(errors["T_star"][c]) / abs(np.mean(fields["T_star"][c])))
+    if target_error is not None:
+        diag["replica_chunks"] = [r.diagnostics.get("chunks") for r in results]
+        diag["chunks"] = [dict(t_average=float(np.mean(diag["replica_t_average"])),
+                               standard_error=rel_c, n_blocks=diag["n_blocks_total"])]
+        diag["target_met"] = bool(rel_c <= target_error
+                                  and diag["n_blocks_total"] >= MIN_BLOCKS)
+        if not diag["target_met"]:
+            warnings.warn(f"DSMC Couette: {k} replicas: target_error = {target_error:g} not "
+                          f"reached: combined relative standard error of the centre T* "
+                          f"{rel_c:.3g}", RuntimeWarning, stacklevel=2)
+    params = dict(r0.params, replicas=k,
+                  t_average=float(np.mean([r.params["t_average"] for r in results])))
+    if target_error is not None:
+        params["target_error"] = target_error
+    return dataclasses.replace(
+        r0, params=params, fields=fields, errors=errors, blocks=blocks, wall=wall,
+        steady=all(r.steady for r in results), diagnostics=diag,
+        blocks_collisional=(np.mean([r.blocks_collisional for r in results], axis=0)
+                            if same and r0.blocks_collisional.size else r0.blocks_collisional),
+        profile_u=(np.mean([r.profile_u for r in results], axis=0) if r0.profile_u.size
+                   else r0.profile_u))
+
+
+def _replica(args, kw):
+    with warnings.catch_warnings():
+        # judged on the combination: a replica's own few-blocks / target warnings would
+        # repeat k times
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return run_couette(*args, **kw)
+
+
+def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
+                 replicas: int = 1, seed: int = 0, target_error: float | None = None,
+                 on_unsteady: str = "raise", max_workers: int | None = None,
+                 **kw) -> CouetteDSMCResult:
+    """``replicas`` independent runs of :func:`run_couette` (seeds ``seed, seed + 1, ...``) in
+    parallel processes, combined by :func:`combine_replicas`.
+
+    ``replicas = 1`` is :func:`run_couette` itself (bit-for-bit).  Otherwise the replicas run
+    in a ``concurrent.futures.ProcessPoolExecutor`` with ``min(replicas, os.cpu_count())``
+    workers (or ``max_workers``).  With ``target_error`` each replica averages until its own
+    error is ``target_error sqrt(replicas)`` (capped below 1) with ``ceil(MIN_BLOCKS/k)``
+    blocks (at least 2; together the replicas have :data:`MIN_BLOCKS`), so that the mean of
+    the ``replicas`` independent averages has about ``target_error``;
+    ``diagnostics["target_met"]`` says whether the combined error reached it (a
+    ``RuntimeWarning`` if not).  Other keywords
+    go to :func:`run_couette` (``progress`` is ignored with several replicas).
+    """
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    if isinstance(replicas, bool) or int(replicas) != replicas or replicas < 1:
+        raise ParameterError(f"replicas = {replicas!r} must be an integer >= 1")
+    k = int(replicas)
+    if on_unsteady not in ("raise", "return"):
+        raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
+    args = (e, St, phi, H, n_cells)
+    if k == 1:
+        return run_couette(*args, seed=seed, target_error=target_error,
+                           on_unsteady=on_unsteady, **kw)
+    if target_error is not None:
+        target_error = check_range("target_error", target_error, 0.0, 1.0)
+    kw.pop("progress", None)
+    per = None if target_error is None else min(target_error * math.sqrt(k), 0.99)
+    run_kw = dict(kw, target_error=per, on_unsteady="return")
+    if per is not None:
+        # the combined error has the blocks of all replicas (and the spread between them)
+        run_kw["min_blocks"] = max(2, -(-MIN_BLOCKS // k))
+    workers = min(k, os.cpu_count() or 1) if max_workers is None else int(max_workers)
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=workers) as ex:
+        futs = [ex.submit(_replica, args, dict(run_kw, seed=seed + i)) for i in range(k)]
+        results = [f.result() for f in futs]
+    res = combine_replicas(results, target_error, wall_time=time.perf_counter() - t0)
+    res.diagnostics["workers"] = workers
+    if not res.steady and on_unsteady == "raise":
+        bad = sum(not s for s in res.diagnostics["replica_steady"])
+        raise NoSteadyStateError(
+            f"DSMC Couette e={e:g}, St={St:g}, phi={phi:g}: {bad} of {k} replicas still trend "
+            "in the averaging window; increase dsmc.t_transient")
+    return res
+
+
 def _finite(obj):
     """JSON-safe copy: non-finite floats -> None (e.g. emitted stats of specular walls)."""
     if isinstance(obj, dict):
@@ -527,7 +1011,8 @@ def _finite(obj):
     return obj
 
 
-def run_case(case, model, out: str | Path, progress: bool = False) -> CouetteDSMCResult:
+def run_case(case, model, out: str | Path, progress: bool = False,
+             initial_profile: InitialProfile | dict | None = None) -> CouetteDSMCResult:
     """Run a case file with ``solver.method = "dsmc"`` and write the moment solver's layout.
 
     Called by ``granhydro run CASE.toml``.  The HDF5 file (:class:`granhydro.results.RunWriter`)
@@ -555,6 +1040,9 @@ def run_case(case, model, out: str | Path, progress: bool = False) -> CouetteDSM
         HDF5 file.
     progress : bool
         Progress bar.
+    initial_profile : InitialProfile or dict, optional
+        Warm start (:func:`run_couette`); the transient is then ``dsmc.t_transient`` if the
+        case file gives it, else :func:`warm_transient`.
 
     Returns
     -------
@@ -569,13 +1057,22 @@ def run_case(case, model, out: str | Path, progress: bool = False) -> CouetteDSM
                              f"model.g0 = {model.g0:g}: set model.g0 = 1 or leave it out")
     kw = dict(walls=walls, chi=model.chi, T_w_star=model.T_w_star, T0_star=case.T_star,
               n_particles=int(d.get("n_particles", 20000)), dt=float(d.get("dt", 0.02)),
-              t_transient=float(d.get("t_transient", 200.0)),
+              t_transient=float(d.get("t_transient", UNIFORM_TRANSIENT)),
               t_average=float(d.get("t_average", 1000.0)), seed=int(d.get("seed", 0)))
+    if d.get("target_error") is not None:
+        kw["target_error"] = float(d["target_error"])
+        if d.get("t_average_max") is not None:
+            kw["t_average_max"] = float(d["t_average_max"])
+    if initial_profile is not None:
+        given = (case.raw.get("dsmc") or {}).get("t_transient")
+        kw["t_transient"] = None if given is None else float(given)
+        kw["initial_profile"] = initial_profile
     from ..resources import check_particles
 
     check_particles(kw["n_particles"], "dsmc.n_particles")
-    res = run_couette(model.e, model.St, model.phi, model.H, model.N, on_unsteady="return",
-                      progress=bool(progress), enskog=bool(model.enskog), **kw)
+    res = run_replicas(model.e, model.St, model.phi, model.H, model.N, on_unsteady="return",
+                       progress=bool(progress), enskog=bool(model.enskog),
+                       replicas=int(d.get("replicas") or 1), **kw)
     parameters = dict(case.parameters(), model=model.as_dict(), dsmc=case.dsmc)
     w = RunWriter(out, parameters, FIELDS, res.y)
     try:
@@ -604,6 +1101,11 @@ def run_case(case, model, out: str | Path, progress: bool = False) -> CouetteDSM
         raise
     reason = (f"DSMC averaged over {res.params['t_average']:g}/gamma_dot after a transient of "
               f"{res.params['t_transient']:g}; {res.diagnostics['n_blocks']} blocks; "
+              + (("" if res.diagnostics["target_met"] else "target_error NOT reached "
+                  f"(relative standard error of the centre T* "
+                  f"{res.diagnostics['chunks'][-1]['standard_error']:.3g} > "
+                  f"{res.params['target_error']:g}); ")
+                 if "target_met" in res.diagnostics else "")
               + ("steady" if res.steady else
                  f"NOT steady (trend t = {res.diagnostics['drift_t']:+.1f})"))
     w.close(reason, status="finished" if res.steady else "unsteady")
