@@ -121,11 +121,13 @@ def centre_values(run) -> dict[str, float]:
     return {"T_star": c["T_star"], "mu_star": c["mu_star"], "N1": c["N1"], "slip": float(slip)}
 
 
-def relative_difference(lower: dict, higher: dict) -> float:
-    """Largest relative difference over :data:`QUANTITIES`, relative to the ``higher``
-    level: ``max_q |lower_q - higher_q| / |higher_q|`` (inf if a value is not finite)."""
+def relative_difference(lower: dict, higher: dict,
+                        quantities: tuple[str, ...] = QUANTITIES) -> float:
+    """Largest relative difference over ``quantities`` (default :data:`QUANTITIES`), relative
+    to the ``higher`` level: ``max_q |lower_q - higher_q| / |higher_q|`` (inf if a value is
+    not finite)."""
     d = 0.0
-    for q in QUANTITIES:
+    for q in quantities:
         a, b = float(lower[q]), float(higher[q])
         if not (math.isfinite(a) and math.isfinite(b)) or b == 0.0:
             if a == b == 0.0:
@@ -150,7 +152,8 @@ class ModelError:
 
 
 def climb(levels: tuple[str, ...], measure: Callable[[str], dict], accuracy: float,
-          dsmc: Callable[[dict | None], tuple[dict, float, list]] | None = None) -> ModelError:
+          dsmc: Callable[[dict | None], tuple[dict, float, list]] | None = None,
+          quantities: tuple[str, ...] = QUANTITIES) -> ModelError:
     """Run ``measure(level)`` (the centre values of a level's run) up ``levels`` until two
     consecutive successful levels agree within ``accuracy``; then the higher is chosen and
     the estimate is their :func:`relative_difference`.  A level whose run fails
@@ -158,7 +161,8 @@ def climb(levels: tuple[str, ...], measure: Callable[[str], dict], accuracy: flo
     no pair agrees, ``dsmc(best)`` (``best``: the centre values of the last successful level,
     or None) returns ``(centre values, relative standard error of centre T*, runs)`` and is
     chosen, with that standard error as the estimate; without ``dsmc``
-    :class:`~granhydro.errors.GranhydroError` says that no pair agreed."""
+    :class:`~granhydro.errors.GranhydroError` says that no pair agreed.  ``quantities``: the
+    keys compared (:func:`relative_difference`; uniform shear has no wall slip)."""
     from .results import RunInterrupted
 
     rungs: list[dict] = []
@@ -175,7 +179,7 @@ def climb(levels: tuple[str, ...], measure: Callable[[str], dict], accuracy: flo
             continue
         rung = {"level": lv, "centre": dict(vals), "wall_time": time.perf_counter() - t0}
         if ok:
-            rung["difference"] = relative_difference(ok[-1]["centre"], vals)
+            rung["difference"] = relative_difference(ok[-1]["centre"], vals, quantities)
             rung["compared_with"] = ok[-1]["level"]
         rungs.append(rung)
         ok.append(rung)
@@ -189,7 +193,7 @@ def climb(levels: tuple[str, ...], measure: Callable[[str], dict], accuracy: flo
     rung = {"level": DSMC, "centre": dict(vals), "wall_time": time.perf_counter() - t0,
             "standard_error_T_star": float(err), "runs": runs}
     if ok:
-        rung["difference"] = relative_difference(ok[-1]["centre"], vals)
+        rung["difference"] = relative_difference(ok[-1]["centre"], vals, quantities)
         rung["compared_with"] = ok[-1]["level"]
     rungs.append(rung)
     basis = ("dsmc standard error" if err <= accuracy

@@ -45,9 +45,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
                    "(default 0.01; with --no-enskog a warning above 0.1)")
     from ..levels import level_names
 
-    p.add_argument("--model", choices=level_names(), default="G14",
+    p.add_argument("--model", choices=(*level_names(), "auto"), default="G14",
                    help="moment level (default G14; in uniform shear q = 0, so G10 = G13; "
-                        f"A10/A14: the anisotropic Gaussian, {doc('anisotropic')})")
+                        f"A10/A14: the anisotropic Gaussian, {doc('anisotropic')}); 'auto': "
+                        "the level chosen by --accuracy, escalating G14 -> A14 -> DSMC")
+    p.add_argument("--accuracy", type=float, default=None,
+                   help="with --model auto: relative tolerance on T*, mu*, N1 in (0, 1) "
+                        "(default 0.02)")
     p.add_argument("--sources", choices=("linear", "second"), default="second",
                    help="collisional productions: linear or second order (default)")
     p.add_argument("--branch", choices=("ignited", "unstable"), default="ignited",
@@ -184,11 +188,60 @@ def _run_dsmc(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_auto(args: argparse.Namespace) -> int:
+    """``--model auto``: :func:`granhydro.homogeneous.auto.steady_shear_auto`."""
+    from ..auto_level import DEFAULT_ACCURACY, describe
+    from ..errors import ParameterError
+    from ..homogeneous.auto import steady_shear_auto
+
+    for flag, bad in (("--critical", args.critical), ("--cooling", args.cooling),
+                      ("--branch unstable", args.branch != "ignited"),
+                      ("--method dsmc", getattr(args, "method", "moments") != "moments"),
+                      ("--sources linear", args.sources != "second")):
+        if bad:
+            raise ParameterError(f"--model auto chooses the level (and escalates to the DSMC "
+                                 f"by itself) for the steady ignited state; {flag} does not "
+                                 "apply")
+    enskog = _resolve_enskog(args)
+    acc = DEFAULT_ACCURACY if args.accuracy is None else args.accuracy
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r = steady_shear_auto(args.e, args.St, args.phi, accuracy=acc, enskog=enskog,
+                              g0=args.g0, dsmc_particles=args.particles,
+                              dsmc_t_average=args.t_average, seed=args.seed,
+                              progress=sys.stderr.isatty())
+    for w in caught:
+        if issubclass(w.category, (RuntimeWarning, UserWarning)):
+            print(f"granhydro shear: warning: {w.message}", file=sys.stderr)
+    me = r.model_error.to_dict()
+    if args.json:
+        out = dict(r.values, e=args.e, St="inf" if math.isinf(args.St) else args.St,
+                   phi=args.phi, model="auto", chosen=r.chosen, enskog=enskog,
+                   model_error=me)
+        print(_dumps(out))
+        return 0
+    print(f"uniform shear (level chosen by accuracy {acc:g}, "
+          f"{'Enskog terms' if enskog else 'Boltzmann level'}): e = {args.e:g}, "
+          f"St = {_fmt_St(args.St)}, phi = {args.phi:g}")
+    print(f"  estimated model error = {describe(me)}")
+    for k, label in (("T_star", "T*"), ("mu_star", "mu*"), ("N1", "N1"), ("N2", "N2"),
+                     ("alpha2", "alpha2")):
+        err = r.values.get(k + "_err")
+        print(f"  {label:<12} = {r.values[k]:.6g}" + (f" +- {err:.2g}" if err else ""))
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``granhydro shear``; returns the exit code."""
     from .. import homogeneous as hom
     from ..levels import get_level
 
+    if args.model == "auto":
+        return _run_auto(args)
+    if getattr(args, "accuracy", None) is not None:
+        from ..errors import ParameterError
+
+        raise ParameterError("--accuracy applies to --model auto only")
     moments = getattr(args, "method", "moments") == "moments"
     # a level with its own uniform-shear solvers (LevelSpec.homogeneous_solver: A10/A14)
     own = moments and not get_level(args.model).homogeneous_fields
