@@ -24,7 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from granhydro import inspection, units
-from granhydro.auto_level import QUANTITIES, stored_model_error
+from granhydro.auto_level import QUANTITIES
+from granhydro.inspection import stored_model_error
 from granhydro.cli import main as cli
 from granhydro.geometry import get_geometry
 from granhydro.results import load_run
