@@ -424,7 +424,7 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
                                 "terms (level " + model.level + " picks it by default); set "
                                 "run.solver = \"steady\", \"rk45\" or \"rk4\"")
     if solver != "steady" and not model.spec.hyperbolic_in_shear:
-        from .stability.grid import check_grid
+        from .stability.check import check_grid
 
         check_grid(model)
     check_memory(model, solver)

@@ -43,7 +43,7 @@ from .. import units
 from ..errors import NoSteadyStateError, ParameterError, ValidityError, check_range
 from ._core import _closed_form_guess  # the G13/linear start, as for the Grad levels
 from .fold import CriticalPoint, locate_fold
-from .shear import ShearState
+from .boltzmann import ShearState
 from ..kinetics._generated import production_kernel
 from ..kinetics.anisotropic import (anisotropic_kernel, pole_order, principal_even_jacobian,
                           principal_production)

@@ -39,6 +39,7 @@ from ..errors import NoSteadyStateError, ParameterError, check_range
 from ..kinetics._generated import production_kernel
 from ..kinetics.enskog_sources import (ENSKOG_ORDERS, S_EXACT_MAX, UniformShearSeries,
                                        contact_g0, enskog_order, CP, PC, PF)
+from .boltzmann import steady_shear_boltzmann
 from .params import DiluteWarning
 
 _GAMMA = units.GAMMA_DOT_REDUCED
@@ -251,9 +252,7 @@ def steady_shear_enskog(e: float, St: float, phi: float, *, g0: float | None = N
     with warnings.catch_warnings():
         # its dilute warning is about the Boltzmann level, which is only the start here
         warnings.simplefilter("ignore", DiluteWarning)
-        from .shear import steady_shear
-
-        base = steady_shear(e, St, phi, model=model, sources=sources, g0=g0v)
+        base = steady_shear_boltzmann(e, St, phi, model=model, sources=sources, g0=g0v)
     x = np.array([base.eps, base.P_star[0, 0] / base.T_star - 1.0,
                   base.P_star[0, 1] / base.T_star, base.P_star[1, 1] / base.T_star - 1.0,
                   base.alpha2])

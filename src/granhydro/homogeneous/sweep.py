@@ -22,7 +22,8 @@ from numba import njit
 from ..errors import NoSteadyStateError, ParameterError, check_range
 from .params import DILUTE_WARNING_PHI, DiluteWarning, level_tag
 from .fold import _critical
-from .shear import ShearState, _no_ignited, _shear_point, steady_shear
+from .boltzmann import ShearState, _no_ignited, _shear_point
+from .shear import steady_shear
 
 
 @dataclass(frozen=True)

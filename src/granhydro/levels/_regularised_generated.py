@@ -156,4 +156,4 @@ def regularised_flux_full(u, du, e, sigma, m, g0, out):
     out[5] = -14/45*r32*(P_xx*r33 - 6*P_yy*d_q_y + P_zz*r33 + d_P_xx*r34 + 6*d_P_xy*q_x - 4*d_P_yy*q_y + d_P_zz*r34 - r16*r34 - r18*r34 - r29*r34)
 
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "08848e6098a43aa8"
+INPUTS_HASH = "6a67c39621fc5111"

@@ -24,7 +24,7 @@ from __future__ import annotations
 import sympy as sp
 
 from .spec import LevelSpec
-from .symbolic import PROD_SYMBOLS, GradFamily
+from .grad import PROD_SYMBOLS, GradFamily
 
 
 class AnisotropicFamily(GradFamily):

@@ -3,7 +3,8 @@
 - :mod:`.speeds`: characteristic speeds of the transport part (complex: not hyperbolic);
 - :mod:`.dispersion`: growth rates of the linearised continuous system about uniform shear;
 - :mod:`.discrete`: growth rates of the linearised *scheme*, per wavenumber;
-- :mod:`.grid`: the finest stable grid of time marching and the check that refuses finer ones.
+- :mod:`.grid`: the finest stable grid of time marching (bisection), :mod:`.table` its
+  precomputed values, :mod:`.check` the check that refuses finer grids.
 
 Everything is evaluated with the generated kernels of each level; nothing symbolic runs.
 """
@@ -13,8 +14,8 @@ from .discrete import (DIFFERENTIABLE, DiscreteLinearisation, default_method,
                        linearise_scheme, max_discrete_growth)
 from .dispersion import (PHYSICAL_BAND, dispersion_relation, galilean_defect, linear_operator,
                          max_growth, physical_growth, uniform_shear_primitive)
-from .grid import (COUETTE_SAFETY, DY_RANGE, DY_RTOL, GROWTH_THRESHOLD, SCAN_POINTS, check_grid,
-                   finest_stable_grid)
+from .check import COUETTE_SAFETY, check_grid
+from .grid import DY_RANGE, DY_RTOL, GROWTH_THRESHOLD, SCAN_POINTS, finest_stable_grid
 from .speeds import (characteristic_speeds, imaginary_speed_profile, max_imag_speed,
                      transport_jacobian)
 

@@ -9,7 +9,7 @@ interpolation errors at the midpoints of the edges along e and along 1/St.
 from math import nan
 
 #: per level: table.table_key of the kernels and analysis the entries came from
-KEYS = {'G13': '5eebb1fb30d12e57', 'G14': '4226dd32018aaf9b'}
+KEYS = {'G13': '19b3f821c64dee9e', 'G14': 'b29471af6543558f'}
 TABLE = {
     ('G13', 'linear', 'none'): (
       (

@@ -2,9 +2,9 @@
 
 :func:`finest_stable_grid` bisects on ``dy/lambda`` for the smallest spacing at which no
 discrete mode grows faster than :data:`GROWTH_THRESHOLD` (0.01 ``gamma_dot``) above the
-largest *physical* growth rate of the continuous relation at ``k lambda <= 1``;
-:func:`check_grid` raises a :class:`~granhydro.errors.ParameterError` for a finer grid,
-reading the limit from the precomputed table of :mod:`.table` where it answers.
+largest *physical* growth rate of the continuous relation at ``k lambda <= 1``.  The table of
+:mod:`.table` stores its results; :func:`.check.check_grid` refuses a finer grid, from the
+table where it answers and from this bisection otherwise.
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ from functools import lru_cache
 
 import numpy as np
 
-from ...errors import ParameterError
 from ..model import CouetteModel
 from .discrete import max_discrete_growth
 from .dispersion import PHYSICAL_BAND, physical_growth
@@ -89,41 +88,3 @@ def finest_stable_grid(level: str, sources: str, e: float, St: float, phi: float
         else:
             lo = mid
     return float(hi)
-
-
-#: safety factor on the finest stable grid of the uniform-shear analysis for walled Couette
-#: flow, whose transient and Knudsen layers pass through states more anisotropic than the
-#: homogeneous one (measured: the shipped suspension case, G14/second, mc, diverges at
-#: 1.05 dy_min by t = 55 and reaches steady state at 2 dy_min; benchmarks/bench_couette.py)
-COUETTE_SAFETY = 2.0
-
-
-def check_grid(model, factor: float | None = None) -> None:
-    """Raise :class:`ParameterError` if ``model.dy`` is finer than the finest stable grid.
-
-    For the case/model validation of time-dependent runs (docs/stability.md).  A grid
-    coarser than the shipped table's bound (:mod:`.table`: interpolated limit times one
-    plus its error bound) passes at once; otherwise :func:`finest_stable_grid` (bisection,
-    memoised per process) decides, so the verdict and the message are the bisection's.
-    ``factor`` multiplies the uniform-shear limit (default 1 for the Lees–Edwards cell,
-    :data:`COUETTE_SAFETY` between walls).
-    """
-    if factor is None:
-        factor = 1.0 if model.periodic else COUETTE_SAFETY
-    from .table import lookup
-
-    dyl = model.dy / model.mean_free_path
-    tab = lookup(model.level, model.sources, float(model.e), float(model.St), model.limiter,
-                 float(model.g0))
-    if tab is not None and dyl >= factor * tab[0] * (1.0 + tab[1]):
-        return  # coarser than the table's bound: stable, no bisection needed
-    # near or below the limit, or outside the table: the bisection decides
-    dmin = factor * finest_stable_grid(model.level, model.sources, float(model.e),
-                                       float(model.St), float(model.phi), model.limiter,
-                                       float(model.g0))
-    if dyl < dmin:
-        nmax = int(math.floor(model.H / (dmin * model.mean_free_path)))
-        raise ParameterError(
-            f"N = {model.N} gives dy = {dyl:.4g} lambda, finer than the finest stable grid "
-            f"{dmin:.4g} lambda of {model.level}/{model.sources} with scheme {model.limiter!r} "
-            f"(e = {model.e:g}, St = {model.St:g}); use N <= {nmax} or G10 or the steady solver")

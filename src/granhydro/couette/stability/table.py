@@ -1,4 +1,4 @@
-"""Precomputed finest stable grids: the table behind :func:`~.grid.check_grid`.
+"""Precomputed finest stable grids: the table behind :func:`~.check.check_grid`.
 
 :func:`~.grid.finest_stable_grid` bisects over discrete linearisations (0.2-1 s per
 parameter set); a time-marching run needs its answer before the first step.  This module
@@ -19,7 +19,7 @@ kernels, of the sources of the scheme and of the analysis); an entry whose key i
 current is ignored, so registering or regenerating another level leaves the others valid.
 
 :func:`lookup` returns ``(dy_min, margin)``, or ``None`` outside the table, at cells with a
-missing corner (no ignited state there) or for a stale entry.  :func:`~.grid.check_grid` accepts a grid at once when it
+missing corner (no ignited state there) or for a stale entry.  :func:`~.check.check_grid` accepts a grid at once when it
 is coarser than ``dy_min (1 + margin)`` and bisects otherwise, so its verdict is the
 bisection's.
 """
@@ -141,7 +141,7 @@ def is_current() -> bool:
 
 def missing_entries() -> list[tuple[str, str, str]]:
     """(level, sources, scheme) the table should hold but does not hold current (a level
-    registered or regenerated since; :func:`~.grid.check_grid` bisects for those)."""
+    registered or regenerated since; :func:`~.check.check_grid` bisects for those)."""
     tab = _table()
     return [key for key in _entries() if key not in tab]
 
