@@ -182,9 +182,9 @@ def test_case_key_and_errors(tmp_path):
     U = s.state
     T_star = U[3:6, 0].sum() / 3 / U[0, 0] / units.shear_unit(units.GAMMA_DOT_REDUCED)
     assert T_star == pytest.approx(ref.T_star, rel=1e-9)
-    g10 = {**base, "model": {**base["model"], "level": "G10"}, "run": {"solver": "auto"}}
-    with pytest.raises(CaseFileError, match="IMEX"):
-        run_case(case_from_dict(g10), tmp_path / "g10.h5")
+    r14 = {**base, "model": {**base["model"], "level": "R14"}}
+    with pytest.raises(CaseFileError, match="regularised"):
+        run_case(case_from_dict(r14), tmp_path / "r14.h5")
 
 
 def _lab_frame_errors(N):
@@ -256,7 +256,7 @@ def test_heat_flux_and_kurtosis_rows_are_the_lab_frame_balance():
 
 def test_time_marching_carries_the_enskog_terms():
     """rk45 (py-pde, through the scheme's rate) relaxes a Lees–Edwards cell from T* = 30 to the
-    homogeneous Enskog state; IMEX refuses model.enskog with a message naming the solvers."""
+    homogeneous Enskog state (IMEX: tests/couette/test_enskog_imex.py)."""
     from granhydro.couette.drivers import time_march
 
     m = CouetteModel(level="G14", geometry="uniform_shear", H=20.0, N=16, e=0.9, St=10.0,
@@ -265,5 +265,3 @@ def test_time_marching_carries_the_enskog_terms():
     T_star = r.state[3:6].sum(axis=0) / 3 / r.state[0] / units.shear_unit(units.GAMMA_DOT_REDUCED)
     ref = steady_shear(0.9, 10.0, 0.05, g0=1.0, enskog="second")
     np.testing.assert_allclose(T_star, ref.T_star, rtol=1e-8)
-    with pytest.raises(CaseFileError, match="IMEX.*steady"):
-        time_march(m, t_end=1.0, solver="imex")

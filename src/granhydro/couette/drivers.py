@@ -123,10 +123,6 @@ def time_march(model: CouetteModel, *, t_end: float, out=None, interval: float =
         solv = RungeKuttaSolver(pde, backend="numpy", adaptive=False)
         dt0 = cfl_dt(state.data, model.dy, model.tag, cfl)
     elif solver == "imex":
-        if model.enskog:
-            raise CaseFileError("model.enskog = true: the IMEX solver does not carry the Enskog "
-                                "terms; use solver = \"steady\" (or \"rk45\"/\"rk4\" time "
-                                "marching)")
         from .imex import IMEXSolver
 
         solv = IMEXSolver(pde, cfl=cfl)
@@ -419,10 +415,6 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
         from .enskog import check_enskog_level
 
         check_enskog_level(model.fields, model.level)
-        if solver == "imex":
-            raise CaseFileError("model.enskog = true: the IMEX solver does not carry the Enskog "
-                                "terms (level " + model.level + " picks it by default); set "
-                                "run.solver = \"steady\", \"rk45\" or \"rk4\"")
     if solver != "steady" and not model.spec.hyperbolic_in_shear:
         from .stability.grid import check_grid
 

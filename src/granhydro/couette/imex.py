@@ -31,6 +31,7 @@ from pde.solvers.base import SolverBase
 from ..errors import ValidityError
 from ..levels._regularised_generated import REGULARISED, rates as regularised_rates
 from ..levels.tags import level_code
+from .enskog import add_enskog_rate
 from .kernels import N_PRODUCTIONS, hybrid_source, max_speed, rhs
 from .state import check_validity, field_dimensions
 
@@ -114,6 +115,34 @@ def diffusion_dt(V, dy, e, sigma, m, g0):
     return DIFFUSION_NUMBER * dy * dy / dmax
 
 
+#: bound on the growth of the scheme's spectral radius by the Enskog fluxes (the collisional
+#: pressure and stresses raise the characteristic speeds): ``1 + ENSKOG_SPEED_BOUND g0 rho
+#: sigma^3 / m`` (docs/enskog.md §6.1)
+ENSKOG_SPEED_BOUND = 0.25
+#: bound on the second-derivative (diffusive) part of the Enskog terms: spectral radius
+#: ``<= 4 D_E / dy^2`` with ``D_E = ENSKOG_DIFFUSION_BOUND g0 rho sigma^4 sqrt(T) / m``
+#: (docs/enskog.md §6.1)
+ENSKOG_DIFFUSION_BOUND = 0.4
+
+
+@njit(cache=True, nogil=True)
+def enskog_dt(V, dy, g0, h_cfl):
+    """Explicit step limit with the Enskog terms (docs/enskog.md §6.1; sigma = m = 1): the
+    CFL step ``h_cfl`` of the Boltzmann transport shortened by the speed factor
+    ``1 + ENSKOG_SPEED_BOUND g0 rho``, and at most ``DIFFUSION_NUMBER dy^2 / D_E``."""
+    fmax = 1.0
+    dmax = 0.0
+    for i in range(V.shape[1]):
+        rho = V[0, i]
+        T = (V[3, i] + V[4, i] + V[5, i]) / (3.0 * rho)
+        fmax = max(fmax, 1.0 + ENSKOG_SPEED_BOUND * g0 * rho)
+        dmax = max(dmax, ENSKOG_DIFFUSION_BOUND * g0 * rho * np.sqrt(max(T, 1e-300)))
+    h = h_cfl / fmax
+    if dmax > 0.0:
+        h = min(h, DIFFUSION_NUMBER * dy * dy / dmax)
+    return h
+
+
 @njit(cache=True, nogil=True)
 def _scales(V, dims, out):
     """:func:`granhydro.couette.state.field_scales` of hybrid data: ``rho_max^a c^b``."""
@@ -140,9 +169,15 @@ def _all_finite(A):
 @njit(cache=True, nogil=True)
 def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_gas, inv_tau,
                  e, sigma, m, g0, second, limiter, damping, damping_onset, dims, cfl, t, t_end,
-                 W):
+                 W, enskog=None):
     """ROS2-W steps (module docstring) of the hybrid data ``V`` in place from ``t`` to
     ``t_end`` (reduced time), all in one compiled call.
+
+    ``enskog``: None (the Boltzmann scheme; the branches below are pruned at compile time,
+    so this path neither compiles nor calls the Enskog kernel), or the arguments
+    ``(c, g0, second)`` of :func:`granhydro.couette.enskog.add_enskog_rate` after the
+    boundary data: its terms join the explicit rate ``F`` (not the W-matrix) and the step
+    obeys :func:`enskog_dt`.
 
     Returns ``(t, steps, status, h)``, ``h`` the last step: status 0 done; 1 (2) the rate at ``V`` (at the stage
     state, left in ``W``) is not finite; 3 ``V`` is not finite after the step.  The caller
@@ -160,11 +195,16 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
         h = cfl_dt(V, dy, level, cfl)
         if REGULARISED[level_code(level)]:
             h = min(h, diffusion_dt(V, dy, e, sigma, m, g0))
+        if enskog is not None:
+            h = enskog_dt(V, dy, enskog[1], h)
         h = min(h, t_end - t)
         _scales(V, dims, scale)
         w_matrices(V, y, h, level, gamma_gas, inv_tau, e, g0, second, scale, M)
         rhs(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_gas, inv_tau, e,
             sigma, m, g0, second, limiter, damping, damping_onset, R)
+        if enskog is not None:
+            add_enskog_rate(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, enskog[0],
+                            enskog[1], enskog[2], R)
         if not _all_finite(R):
             W[:, :] = V
             return t, steps, 1, h
@@ -174,6 +214,9 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
                 W[k, i] = V[k, i] + h * k1[k, i]
         rhs(W, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_gas, inv_tau, e,
             sigma, m, g0, second, limiter, damping, damping_onset, R)
+        if enskog is not None:
+            add_enskog_rate(W, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, enskog[0],
+                            enskog[1], enskog[2], R)
         if not _all_finite(R):
             return t, steps, 2, h
         for k in range(nf):
@@ -224,7 +267,7 @@ class IMEXSolver(SolverBase):
             V = st.data
             W = np.empty_like(V)
             t, steps, status, h = imex_advance(V, pde.y, *scheme.kernel_args, dims, self.cfl,
-                                               t_start, t_end, W)
+                                               t_start, t_end, W, scheme.enskog_args)
             scheme.n_evaluations += 2 * steps + (status in (1, 2))
             info["steps"] += steps
             if steps:
