@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 from granhydro.kinetics import _enskog_generated as gen
-from granhydro.kinetics.enskog_sources import UniformShearSeries, couette_reduced, general_reduced
+from granhydro.kinetics.enskog import CELL_BLOCK
+from granhydro.kinetics.enskog_sources import (UniformShearSeries, couette_coefficients,
+                                               couette_reduced, general_reduced)
 
 CP = gen.COUETTE_PARAMS
 GP = gen.GENERAL_PARAMS
@@ -141,3 +143,33 @@ def test_gradient_expansion_against_two_point_quadrature():
     ps = np.polyfit(np.log(lams), np.log(es), 1)[0]
     pt = np.polyfit(np.log(lams), np.log(et), 1)[0]
     assert abs(ps - 3.0) < 0.15 and abs(pt - 2.0) < 0.15, (ps, pt)
+
+
+@pytest.mark.parametrize("order, second, grad_second", [(0, True, False), (1, False, False),
+                                                        (1, True, True), (2, True, False),
+                                                        (2, True, True)])
+def test_cell_vectorised_kernel_is_the_per_cell_kernel(rng, order, second, grad_second):
+    """``couette_kernel_cells`` (blocks of cells in SIMD lanes) evaluates the per-cell
+    kernel's expressions in the same order: the same values bit for bit, on a cell count
+    that is not a multiple of the block (a partial last block); ``local_source=False`` is
+    the kernel minus its order-0 part, to rounding."""
+    n = 2 * CELL_BLOCK + 5
+    X = rng.uniform(-0.3, 0.3, (26, n))
+    c = couette_coefficients(0.8)
+    out = np.empty((16, n))
+    gen.couette_kernel_cells(X, c, order, second, grad_second, True, out)
+    ref = np.empty((16, n))
+    chi, th = np.empty(7), np.empty(9)
+    for i in range(n):
+        gen.couette_kernel(*X[:, i], c, order, second, grad_second, chi, th)
+        ref[:7, i], ref[7:, i] = chi, th
+    assert np.array_equal(out, ref)
+    grad = np.empty((16, n))
+    gen.couette_kernel_cells(X, c, order, second, grad_second, False, grad)
+    loc = np.empty((16, n))
+    gen.couette_kernel_cells(X, c, 0, second, False, True, loc)
+    assert np.array_equal(grad[7:], out[7:])
+    np.testing.assert_allclose(grad[:7], out[:7] - loc[:7], rtol=0,
+                               atol=1e-14 * np.abs(out[:7]).max())
+    if order == 0:
+        assert np.all(grad[:7] == 0.0)

@@ -105,57 +105,59 @@ def _reduced_cells(U, red):
 @njit(cache=True, nogil=True)
 def cell_terms(U, dy, c, g0, second, chi, theta):
     """Dimensional gradient part of ``chi`` (7) and the flux ``theta_y`` (9) on the padded
-    cells ``1 .. M - 2`` of the ghost-filled primitive data ``U`` (nf, M); sigma = m = 1."""
+    cells ``1 .. M - 2`` of the ghost-filled primitive data ``U`` (nf, M); sigma = m = 1.
+
+    One call of the cell-vectorised kernel
+    (:func:`granhydro.kinetics._enskog_generated.couette_kernel_cells`) on all cells, the
+    order-0 source terms left out (they are the Boltzmann production, already in the
+    scheme's rate)."""
     nf, M = U.shape
     red = np.empty((10, M))
     _reduced_cells(U, red)
-    ch2 = np.empty(7)
-    ch0 = np.empty(7)
-    th = np.empty(9)
-    th0 = np.empty(9)
-    x = np.empty(26)
+    n = M - 2
+    X = np.empty((26, n))
+    out = np.empty((16, n))
     h1 = 1.0 / (2.0 * dy)
     h2 = 1.0 / (dy * dy)
     for a in range(1, M - 1):
+        i = a - 1
         rho = red[0, a]
         T = red[1, a]
         sT = np.sqrt(T)
         # fields (pi_xx, pi_xy, pi_yy, qh_x, qh_y, alpha2)
         for j in range(6):
-            x[j] = red[4 + j, a]
+            X[j, i] = red[4 + j, a]
         # first and second reduced derivatives (sigma = 1) of rho/rho0, T/T0, u/sqrt(T0)
         # and of the six reduced fields
-        scale = (1.0 / rho, 1.0 / T, 1.0 / sT, 1.0 / sT)
         for j in range(4):
-            x[6 + j] = (red[j, a + 1] - red[j, a - 1]) * h1 * scale[j]
-            x[16 + j] = (red[j, a + 1] - 2.0 * red[j, a] + red[j, a - 1]) * h2 * scale[j]
+            scale = 1.0 / rho if j == 0 else (1.0 / T if j == 1 else 1.0 / sT)
+            X[6 + j, i] = (red[j, a + 1] - red[j, a - 1]) * h1 * scale
+            X[16 + j, i] = (red[j, a + 1] - 2.0 * red[j, a] + red[j, a - 1]) * h2 * scale
         for j in range(6):
-            x[10 + j] = (red[4 + j, a + 1] - red[4 + j, a - 1]) * h1
-            x[20 + j] = (red[4 + j, a + 1] - 2.0 * red[4 + j, a] + red[4 + j, a - 1]) * h2
-        _gen.couette_kernel(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9],
-                            x[10], x[11], x[12], x[13], x[14], x[15], x[16], x[17], x[18],
-                            x[19], x[20], x[21], x[22], x[23], x[24], x[25], c, 2, second,
-                            second, ch2, th)
-        _gen.couette_kernel(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9],
-                            x[10], x[11], x[12], x[13], x[14], x[15], x[16], x[17], x[18],
-                            x[19], x[20], x[21], x[22], x[23], x[24], x[25], c, 0, second,
-                            second, ch0, th0)
+            X[10 + j, i] = (red[4 + j, a + 1] - red[4 + j, a - 1]) * h1
+            X[20 + j, i] = (red[4 + j, a + 1] - 2.0 * red[4 + j, a] + red[4 + j, a - 1]) * h2
+    _gen.couette_kernel_cells(X, c, 2, second, second, False, out)
+    for a in range(1, M - 1):
+        i = a - 1
+        rho = red[0, a]
+        T = red[1, a]
+        sT = np.sqrt(T)
         K = g0 * rho * rho
         T15 = T * sT
         T2 = T * T
         T25 = T2 * sT
         for j in range(4):
-            chi[j, a] = (ch2[j] - ch0[j]) * K * T15
-        chi[4, a] = (ch2[4] - ch0[4]) * K * T2
-        chi[5, a] = (ch2[5] - ch0[5]) * K * T2
-        chi[6, a] = (ch2[6] - ch0[6]) * K * T25
-        theta[0, a] = th[0] * K * T
-        theta[1, a] = th[1] * K * T
+            chi[j, a] = out[j, i] * K * T15
+        chi[4, a] = out[4, i] * K * T2
+        chi[5, a] = out[5, i] * K * T2
+        chi[6, a] = out[6, i] * K * T25
+        theta[0, a] = out[7, i] * K * T
+        theta[1, a] = out[8, i] * K * T
         for j in range(2, 6):
-            theta[j, a] = th[j] * K * T15
-        theta[6, a] = th[6] * K * T2
-        theta[7, a] = th[7] * K * T2
-        theta[8, a] = th[8] * K * T25
+            theta[j, a] = out[7 + j, i] * K * T15
+        theta[6, a] = out[13, i] * K * T2
+        theta[7, a] = out[14, i] * K * T2
+        theta[8, a] = out[15, i] * K * T25
 
 
 @njit(cache=True, nogil=True)

@@ -1039,10 +1039,17 @@ def _coefficient_value(A: dict, B: dict, scale, esym: sp.Symbol) -> sp.Expr:
     return sp.expand(scale * 2 * sp.sqrt(sp.pi) * (a + sp.sqrt(sp.pi) * b))
 
 
+#: cells per block of the cell-vectorised kernels (``<name>_cells``): the block's inputs and
+#: outputs live in one fixed-size scratch array, so the compiler sees constant strides and
+#: no aliasing and evaluates the block's cells in SIMD lanes (docs/enskog.md §7)
+CELL_BLOCK = 32
+
+
 def _monomial_kernel(name: str, doc: str, geom: Geometry, outputs: list, flux_max: int,
-                     src_max: int) -> list[str]:
+                     src_max: int, cells: bool = False) -> list[str]:
     """Coefficient rows with ``<name>_coefficients(e)`` (numpy, once per e) and the numba
-    kernel ``<name>(...)``.
+    kernel ``<name>(...)``; with ``cells``, also ``<name>_cells(X, ...)``, the same sums
+    on many cells at once (:func:`_cells_kernel_lines`).
 
     ``outputs``: list of (array name, component index, terms, scale, is_flux).  The per-cell
     kernel evaluates ``sum c_k m_k`` over the monomials ``m_k`` of the fields and gradients,
@@ -1122,6 +1129,90 @@ def _monomial_kernel(name: str, doc: str, geom: Geometry, outputs: list, flux_ma
                 inner = " + ".join(f"c[{k}]*{fname[fm]}" for k, fm in lst)
                 parts.append(f"({inner})" if not any(gm) else f"{gname[gm]}*({inner})")
             L.append(f"        {arr}[{comp}] += " + " + ".join(parts))
+    if cells:
+        L += _cells_kernel_lines(name, geom, blocks, fmons, fname, arrays, sizes, mono)
+    return L
+
+
+def _cells_kernel_lines(name, geom, blocks, fmons, fname, arrays, sizes, mono) -> list[str]:
+    """``<name>_cells(X, c, order, second, grad_second, local_source, out)``: the sums of the
+    per-cell kernel, the same expressions in the same order (so the same values, bit for
+    bit), on the cells (columns) of ``X`` (params x N) into ``out`` (outputs x N, the arrays
+    stacked in sorted order).  Blocks of :data:`CELL_BLOCK` cells are copied into a scratch
+    array and each gradient block loops over the block's cells innermost, which the compiler
+    turns into SIMD code; the coefficients of a block are loaded once per block of cells.
+    ``local_source = False`` leaves the order-0 terms out of the first array (the sources)."""
+    nf = len(geom.fields)
+    params = list(geom.params)
+    fsyms = list(geom.params[:nf])
+    gsyms = list(geom.params[nf:])
+    npar = len(params)
+    offs, o = {}, npar
+    for a in arrays:
+        offs[a] = o
+        o += sizes[a]
+    nout = o - npar
+    B = CELL_BLOCK
+    src_arr = arrays[0]
+    L = ["", "", "@njit(cache=True, nogil=True)",
+         f"def {name}_cells(X, c, order, second, grad_second, local_source, out):",
+         f'    """:func:`{name}` on the N cells (columns) of ``X`` ({npar}, N: the arguments',
+         f"    of :func:`{name}` in order) into ``out`` ({nout}, N: "
+         + ", ".join(f"{a} rows {offs[a] - npar}..{offs[a] - npar + sizes[a] - 1}" for a in arrays)
+         + "),",
+         "    the same expressions in the same order; ``local_source = False`` leaves the",
+         f'    order-0 terms out of ``{src_arr}``.  Blocks of {B} cells in SIMD lanes."""',
+         "    N = X.shape[1]",
+         f"    S = np.empty(({npar + nout}, {B}))",
+         f"    for s0 in range(0, N, {B}):",
+         f"        m = min({B}, N - s0)",
+         f"        for _j in range({npar}):",
+         "            for i in range(m):",
+         "                S[_j, i] = X[_j, s0 + i]",
+         f"            for i in range(m, {B}):",
+         "                S[_j, i] = 0.0",
+         f"        for _k in range({npar}, {npar + nout}):",
+         f"            for i in range({B}):",
+         "                S[_k, i] = 0.0"]
+    conds = {0: "True", 1: "order >= 1", 2: "order >= 2"}
+    for (go, prod) in sorted(blocks):
+        cond = conds[go] + (" and " + ("grad_second" if go else "second") if prod else "")
+        gm_all = sorted({gm for d in blocks[(go, prod)].values() for gm in d})
+        gname = {gm: f"g{go}{int(prod)}_{i}" for i, gm in enumerate(gm_all) if any(gm)}
+        rows = sorted(blocks[(go, prod)].items())
+        # order 0: the source rows under local_source, the others always
+        groups = ([(cond + " and local_source", [r for r in rows if r[0][0] == src_arr]),
+                   (cond, [r for r in rows if r[0][0] != src_arr])] if go == 0
+                  else [(cond, rows)])
+        for gcond, grows in groups:
+            if not grows:
+                continue
+            exprs, ks, fm_used, gm_used = [], set(), set(), set()
+            for (arr, comp), d in grows:
+                parts = []
+                for gm, lst in sorted(d.items()):
+                    inner = " + ".join(f"c{k}*{fname[fm]}" for k, fm in lst)
+                    ks.update(k for k, _ in lst)
+                    fm_used.update(fm for _, fm in lst)
+                    if any(gm):
+                        gm_used.add(gm)
+                    parts.append(f"({inner})" if not any(gm) else f"{gname[gm]}*({inner})")
+                exprs.append(f"S[{offs[arr] + comp}, i] += " + " + ".join(parts))
+            syms = set()
+            for fm in fm_used:
+                syms.update(sy for sy, p in zip(fsyms, fm) if p)
+            for gm in gm_used:
+                syms.update(sy for sy, p in zip(gsyms, gm) if p)
+            L.append(f"        if {gcond}:")
+            L += [f"            c{k} = c[{k}]" for k in sorted(ks)]
+            L.append(f"            for i in range({B}):")
+            L += [f"                {sy} = S[{j}, i]" for j, sy in enumerate(params) if sy in syms]
+            L += [f"                {fname[fm]} = {mono(fm, fsyms)}" for fm in fmons if fm in fm_used]
+            L += [f"                {gname[gm]} = {mono(gm, gsyms)}" for gm in gm_all if gm in gm_used]
+            L += [f"                {x}" for x in exprs]
+    L += [f"        for _k in range({nout}):",
+          "            for i in range(m):",
+          f"                out[_k, s0 + i] = S[{npar} + _k, i]"]
     return L
 
 
@@ -1136,7 +1227,7 @@ def _couette_source_lines() -> list[str]:
            "    x, y, xx, xy, yy, zz, xbb, ybb, aabb) to ``order`` (0, 1, 2) in sigma d/dy (the flux\n"
            "    to order - 1); ``c`` from :func:`couette_kernel_coefficients`; ``second``: products\n"
            "    of two Grad fields in the local terms, ``grad_second``: in the gradient terms.")
-    return _monomial_kernel("couette_kernel", doc, COUETTE, outputs, 1, 2)
+    return _monomial_kernel("couette_kernel", doc, COUETTE, outputs, 1, 2, cells=True)
 
 
 def _general_source_lines() -> list[str]:

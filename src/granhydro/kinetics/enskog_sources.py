@@ -220,32 +220,29 @@ GENERAL_PARAMS = _gen.GENERAL_PARAMS
 
 @njit(cache=True)
 def _couette_cells(rho, T, red, c, sigma, m, g0, order, second, grad_second, chi, theta):
-    ch = np.empty(7)
-    th = np.empty(9)
-    for i in range(rho.shape[0]):
-        r = red[i]
-        _gen.couette_kernel(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9],
-                            r[10], r[11], r[12], r[13], r[14], r[15], r[16], r[17], r[18],
-                            r[19], r[20], r[21], r[22], r[23], r[24], r[25], c, order,
-                            second, grad_second, ch, th)
+    n = rho.shape[0]
+    X = np.ascontiguousarray(red.T)
+    out = np.empty((16, n))
+    _gen.couette_kernel_cells(X, c, order, second, grad_second, True, out)
+    for i in range(n):
         K = g0 * sigma * sigma * rho[i] * rho[i] / m
         sT = np.sqrt(T[i])
         T15 = T[i] * sT
         T2 = T[i] * T[i]
         T25 = T2 * sT
         for j in range(4):
-            chi[i, j] = ch[j] * K * T15
-        chi[i, 4] = ch[4] * K * T2
-        chi[i, 5] = ch[5] * K * T2
-        chi[i, 6] = ch[6] * K * T25
+            chi[i, j] = out[j, i] * K * T15
+        chi[i, 4] = out[4, i] * K * T2
+        chi[i, 5] = out[5, i] * K * T2
+        chi[i, 6] = out[6, i] * K * T25
         Ks = K * sigma
-        theta[i, 0] = th[0] * Ks * T[i]
-        theta[i, 1] = th[1] * Ks * T[i]
+        theta[i, 0] = out[7, i] * Ks * T[i]
+        theta[i, 1] = out[8, i] * Ks * T[i]
         for j in range(2, 6):
-            theta[i, j] = th[j] * Ks * T15
-        theta[i, 6] = th[6] * Ks * T2
-        theta[i, 7] = th[7] * Ks * T2
-        theta[i, 8] = th[8] * Ks * T25
+            theta[i, j] = out[7 + j, i] * Ks * T15
+        theta[i, 6] = out[13, i] * Ks * T2
+        theta[i, 7] = out[14, i] * Ks * T2
+        theta[i, 8] = out[15, i] * Ks * T25
 
 
 def couette_terms(rho, T, red, e: float, sigma: float = 1.0, m: float = 1.0, g0: float = 1.0,
