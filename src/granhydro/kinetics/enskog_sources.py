@@ -218,31 +218,47 @@ def general_reduced(x, e: float, order: int = 1, second: bool = True,
 GENERAL_PARAMS = _gen.GENERAL_PARAMS
 
 
+#: cells per chunk of :func:`_couette_cells`
+_CHUNK = 64
+
+
 @njit(cache=True)
 def _couette_cells(rho, T, red, c, sigma, m, g0, order, second, grad_second, chi, theta):
     n = rho.shape[0]
-    X = np.ascontiguousarray(red.T)
-    out = np.empty((16, n))
-    _gen.couette_kernel_cells(X, c, order, second, grad_second, True, out)
-    for i in range(n):
+    # chunks of cells, transposed to the kernel's field-major layout in cache-sized buffers
+    for s0 in range(0, n, _CHUNK):
+        mc = min(_CHUNK, n - s0)
+        X = np.empty((26, mc))
+        for i in range(mc):
+            for j in range(26):
+                X[j, i] = red[s0 + i, j]
+        out = np.empty((16, mc))
+        _gen.couette_kernel_cells(X, c, order, second, grad_second, True, out)
+        _couette_scale(rho, T, sigma, m, g0, s0, out, chi, theta)
+
+
+@njit(cache=True)
+def _couette_scale(rho, T, sigma, m, g0, s0, out, chi, theta):
+    for k in range(out.shape[1]):
+        i = s0 + k
         K = g0 * sigma * sigma * rho[i] * rho[i] / m
         sT = np.sqrt(T[i])
         T15 = T[i] * sT
         T2 = T[i] * T[i]
         T25 = T2 * sT
         for j in range(4):
-            chi[i, j] = out[j, i] * K * T15
-        chi[i, 4] = out[4, i] * K * T2
-        chi[i, 5] = out[5, i] * K * T2
-        chi[i, 6] = out[6, i] * K * T25
+            chi[i, j] = out[j, k] * K * T15
+        chi[i, 4] = out[4, k] * K * T2
+        chi[i, 5] = out[5, k] * K * T2
+        chi[i, 6] = out[6, k] * K * T25
         Ks = K * sigma
-        theta[i, 0] = out[7, i] * Ks * T[i]
-        theta[i, 1] = out[8, i] * Ks * T[i]
+        theta[i, 0] = out[7, k] * Ks * T[i]
+        theta[i, 1] = out[8, k] * Ks * T[i]
         for j in range(2, 6):
-            theta[i, j] = out[7 + j, i] * Ks * T15
-        theta[i, 6] = out[13, i] * Ks * T2
-        theta[i, 7] = out[14, i] * Ks * T2
-        theta[i, 8] = out[15, i] * Ks * T25
+            theta[i, j] = out[7 + j, k] * Ks * T15
+        theta[i, 6] = out[13, k] * Ks * T2
+        theta[i, 7] = out[14, k] * Ks * T2
+        theta[i, 8] = out[15, k] * Ks * T25
 
 
 def couette_terms(rho, T, red, e: float, sigma: float = 1.0, m: float = 1.0, g0: float = 1.0,
