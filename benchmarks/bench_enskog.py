@@ -11,8 +11,10 @@ For N random plane-Couette cells (one core, best of 9 interleaved rounds, after 
   the local collisional transfer).
 
 Target (issue 17): the sources with gradient terms cost at most 2x the local ones.
-Also times the uniform-shear series (``UniformShearSeries.coefficients``) and one steady
-uniform-shear solve with the exact shift.
+Also times the Enskog terms of the Couette scheme (``couette.enskog.add_enskog_rate``,
+G14 between Maxwell walls, N = 200) against the scheme's Boltzmann rate
+(``couette.kernels.rhs``) on the same state, the uniform-shear series
+(``UniformShearSeries.coefficients``) and one steady uniform-shear solve with the exact shift.
 """
 
 from __future__ import annotations
@@ -80,6 +82,7 @@ def main(n: int = 200_000) -> None:
     t_loc = times[0]
     for (name, _), t in zip(configs, times):
         print(f"{name}: {t / n * 1e9:7.1f} ns/cell = {t / t_loc:5.2f} x local")
+    _scheme_rates()
     ser = UniformShearSeries(0.9)
     Pi = np.array([[0.2, -0.3, 0.0], [-0.3, -0.1, 0.0], [0.0, 0.0, -0.1]])
     ser.coefficients(Pi, (0, 0, 0), 0.1)
@@ -90,6 +93,40 @@ def main(n: int = 200_000) -> None:
     steady_shear_enskog(0.9, 10.0, 0.05, g0=1.0)
     t = best(lambda: steady_shear_enskog(0.9, 10.0, 0.05, g0=1.0), reps=3)
     print(f"steady uniform shear, exact shift (e = 0.9, St = 10, phi = 0.05): {t * 1e3:.1f} ms")
+
+
+def _scheme_rates() -> None:
+    """Boltzmann rate and Enskog terms of the Couette scheme on one non-uniform G14 state."""
+    from granhydro.couette.kernels import rhs
+    from granhydro.couette.model import CouetteModel
+    from granhydro.couette.scheme import CouetteScheme
+    from granhydro.homogeneous import steady_shear
+
+    m = CouetteModel(level="G14", geometry="couette", walls="maxwell", H=40.0, N=200, e=0.8,
+                     St=10.0, phi=0.05, g0=1.2, T_w_star=50.0, enskog=True)
+    s = CouetteScheme(m)
+    st = steady_shear(0.8, 10.0, 0.05, g0=1.2)
+    P = st.P_star_kinetic * m.rho
+    U = np.repeat(np.array([m.rho, 0, 0, P[0, 0], P[1, 1], P[2, 2], P[0, 1], 0, 0,
+                            st.alpha2])[:, None], m.N, axis=1)
+    U[1] = m.gamma_dot * s.y
+    U[3] *= 1 + 0.1 * np.cos(np.pi * s.y / m.H)
+    V = s.hybrid(U)
+    out = np.empty_like(V)
+    rhs(V, s.y, *s.kernel_args, out)
+    s.add_enskog(V, out)
+    tb = te = np.inf
+    for _ in range(9):  # interleaved
+        t0 = time.perf_counter()
+        for _ in range(50):
+            rhs(V, s.y, *s.kernel_args, out)
+        tb = min(tb, (time.perf_counter() - t0) / 50)
+        t0 = time.perf_counter()
+        for _ in range(50):
+            s.add_enskog(V, out)
+        te = min(te, (time.perf_counter() - t0) / 50)
+    print(f"Couette scheme, G14, N = 200: Boltzmann rate {tb * 1e6:.0f} us, Enskog terms "
+          f"{te * 1e6:.0f} us = {te / tb:.2f} x")
 
 
 if __name__ == "__main__":

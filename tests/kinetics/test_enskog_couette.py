@@ -173,3 +173,26 @@ def test_cell_vectorised_kernel_is_the_per_cell_kernel(rng, order, second, grad_
                                atol=1e-14 * np.abs(out[:7]).max())
     if order == 0:
         assert np.all(grad[:7] == 0.0)
+
+
+def test_couette_terms_are_the_scaled_reduced_kernel(rng):
+    """``couette_terms`` (chunks of cells through the cell kernel) against the per-cell
+    reduced kernel times its units (docs/enskog.md §6: ``K T^((d+1)/2)`` for the sources,
+    ``K sigma T^((d+1)/2)`` for the fluxes, ``K = g0 sigma^2 n rho``), on a cell count that
+    is not a multiple of the chunk."""
+    from granhydro.kinetics.enskog_sources import couette_terms
+
+    n = 150
+    rho, T = rng.uniform(0.5, 2.0, n), rng.uniform(0.5, 2.0, n)
+    red = rng.uniform(-0.2, 0.2, (n, 26))
+    sigma, m, g0, e = 1.3, 0.7, 1.4, 0.85
+    chi, th = couette_terms(rho, T, red, e, sigma, m, g0, order=2)
+    deg_chi = np.array([2, 2, 2, 2, 3, 3, 4])
+    deg_th = np.array([1, 1, 2, 2, 2, 2, 3, 3, 4])
+    for i in range(n):
+        c_red, t_red = couette_reduced(red[i], e, 2, True, True)
+        K = g0 * sigma**2 * (rho[i] / m) * rho[i]
+        np.testing.assert_allclose(chi[i], c_red * K * T[i] ** ((deg_chi + 1) / 2),
+                                   rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(th[i], t_red * K * sigma * T[i] ** ((deg_th + 1) / 2),
+                                   rtol=1e-13, atol=1e-15)
