@@ -182,6 +182,15 @@ def test_case_key_and_errors(tmp_path):
     U = s.state
     T_star = U[3:6, 0].sum() / 3 / U[0, 0] / units.shear_unit(units.GAMMA_DOT_REDUCED)
     assert T_star == pytest.approx(ref.T_star, rel=1e-9)
+    # G10 picks IMEX time marching (hyperbolic in shear), which carries the Enskog terms
+    g10 = {**base, "model": {**base["model"], "level": "G10"},
+           "run": {"solver": "auto", "tolerance": 1e-10, "t_end": 400.0, "interval": 20.0}}
+    s = run_case(case_from_dict(g10), tmp_path / "g10.h5")
+    assert s.stop_reason.startswith("steady")
+    U = s.state
+    T_star = U[3:6, 0].sum() / 3 / U[0, 0] / units.shear_unit(units.GAMMA_DOT_REDUCED)
+    ref = steady_shear(0.9, 10.0, 0.02, model="G10", enskog="second")
+    assert T_star == pytest.approx(ref.T_star, rel=1e-8)
     r14 = {**base, "model": {**base["model"], "level": "R14"}}
     with pytest.raises(CaseFileError, match="regularised"):
         run_case(case_from_dict(r14), tmp_path / "r14.h5")
