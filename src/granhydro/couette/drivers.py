@@ -249,8 +249,9 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
         if isinstance(ptc_exc, RunInterrupted):
             raise ptc_exc.update(path=None) from None
         try:
-            # the relaxation only provides Newton's start: without the Enskog terms (IMEX
-            # does not carry them), which the coarse Newton step below then adds
+            # the relaxation only provides Newton's start: without the Enskog terms (cheaper,
+            # and the start unchanged from the Boltzmann level), which the coarse Newton
+            # step below then adds
             rel = time_march(dataclasses.replace(coarse, enskog=False), t_end=t_relax,
                              out=None, interval=interval,
                              tolerance=relax_tolerance, T_star=T_star, solver="imex",
