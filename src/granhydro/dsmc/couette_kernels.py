@@ -421,6 +421,264 @@ def collide_cell_enskog(y, v, members, count, dt, pair_factor, sigma, e, U, yc0,
     return n_coll, n_cand
 
 
+#: columns of the ESMC collision log (:func:`collide_esmc`): i, j, k_x, k_y, k_z, g.k,
+#: image shift of the partner's c_x, y_i, y_j
+N_LOG = 9
+
+
+@numba.njit(cache=True)
+def _add_segment(pc, y0, y1, H, n_cells, periodic, a, k):
+    """Add the virial ``a k_a k_b`` of one collision to the sampling cells, shared in
+    proportion to the length of the segment ``[y0, y1]`` (centre of ``i`` to that of the
+    partner) in each cell: the momentum flux across the planes ``y = const`` (Irving–Kirkwood).
+    ``periodic``: the segment may leave ``[-H/2, H/2]`` and is wrapped."""
+    dy = H / n_cells
+    lo = min(y0, y1)
+    hi = max(y0, y1)
+    v0 = a * k[0] * k[0]
+    v1 = a * k[1] * k[1]
+    v2 = a * k[2] * k[2]
+    v3 = a * k[0] * k[1]
+    v4 = a * k[0] * k[2]
+    v5 = a * k[1] * k[2]
+    span = hi - lo
+    if span <= 1e-12 * dy:
+        c = int(math.floor((lo + 0.5 * H) / dy))
+        if periodic:
+            c = c % n_cells
+        c = min(n_cells - 1, max(0, c))
+        pc[c, 0] += v0
+        pc[c, 1] += v1
+        pc[c, 2] += v2
+        pc[c, 3] += v3
+        pc[c, 4] += v4
+        pc[c, 5] += v5
+        return
+    c0 = int(math.floor((lo + 0.5 * H) / dy))
+    c1 = int(math.floor((hi + 0.5 * H) / dy))
+    for c in range(c0, c1 + 1):
+        a0 = max(lo, -0.5 * H + c * dy)
+        a1 = min(hi, -0.5 * H + (c + 1) * dy)
+        if a1 <= a0:
+            continue
+        w = (a1 - a0) / span
+        cc = c % n_cells if periodic else min(n_cells - 1, max(0, c))
+        pc[cc, 0] += w * v0
+        pc[cc, 1] += w * v1
+        pc[cc, 2] += w * v2
+        pc[cc, 3] += w * v3
+        pc[cc, 4] += w * v4
+        pc[cc, 5] += w * v5
+
+
+@numba.njit(cache=True)
+def _esmc_bound(vi0, vi1, vi2, mc, R, n_fine, periodic, shift_le, cnt, wref, rref):
+    """Upper bound of ``|c_i - c_j|`` over the partners ``j`` of the fine cells within ``R`` of
+    ``mc``: ``max_m (|c_i - w_m| + r_m)`` (``w_m`` mean, ``r_m`` largest deviation of cell
+    ``m``; periodic images carry the Lees–Edwards shift of ``c_x``)."""
+    W = 0.0
+    for d in range(-R, R + 1):
+        m = mc + d
+        sx = 0.0
+        if periodic:
+            if m < 0:
+                m += n_fine
+                sx = -shift_le
+            elif m >= n_fine:
+                m -= n_fine
+                sx = shift_le
+        elif m < 0 or m >= n_fine:
+            continue
+        if cnt[m] == 0:
+            continue
+        b = math.sqrt((vi0 - wref[m, 0] - sx) ** 2 + (vi1 - wref[m, 1]) ** 2
+                      + (vi2 - wref[m, 2]) ** 2) + rref[m]
+        if b > W:
+            W = b
+    return W
+
+
+@numba.njit(cache=True)
+def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng, order,
+                 start, cnt, cellf, n_cells, pc, do_pc, log, counts):
+    """Enskog simulation Monte Carlo collisions of all particles during ``h`` (docs/enskog.md
+    §8.3; Montanero & Santos' ESMC, dilute ``g0 = 1``).
+
+    The particles are sorted into ``n_fine`` collision cells of width ``dyf = H/n_fine``
+    (``order, start, cnt, cellf`` of :func:`sort_cells` with ``n_fine``).  Particle ``i``
+    meets partners at rate density ``(1/2) (F_N/V_f) sigma^2 (g.k)_+`` per solid angle of the
+    contact direction ``k`` (``F_N/V_f = pf_fine``), the partner ``j`` being any particle of the
+    fine cell that contains ``y_i + sigma k_y`` (``j != i``), ``g = c_i - c_j`` with the actual
+    velocities; the factor ``1/2`` counts each pair once, since ``j`` draws ``i`` with ``-k``
+    too.  A contact point beyond a wall has no partner (excluded volume); in a Lees–Edwards
+    cell the partner image beyond ``+/-H/2`` has ``c_x +/- shift_le``.  The collision rule is
+    that of docs/theory.md §1, ``c_i -= D``, ``c_j += D``, ``D = (1+e)/2 (g.k) k``, so the
+    momentum ``D`` is carried from ``y_i`` to ``y_j`` (the collisional transfer).
+
+    Sampling (thinning): per particle a Poisson stream of candidates at the rate
+    ``(1/2) pf_fine sigma^2 4 pi C_i W_i`` (``C_i`` the largest count of the fine cells in
+    reach, ``W_i`` :func:`_esmc_bound`, recomputed after each of ``i``'s collisions); a
+    candidate draws ``k`` uniform on the sphere and a slot ``r < C_i`` of the partner cell
+    (empty slot: rejected), and is accepted with ``(g.k)_+/W_i``.  ``counts[3]`` counts the
+    (rare) candidates with ``g.k > W_i`` (a partner changed after the bound was taken).
+
+    Parameters
+    ----------
+    y, v : ndarray
+        Positions (N,) and lab velocities (N, 3); ``v`` is modified in place.
+    h : float
+        Time step.
+    pf_fine : float
+        ``F_N/V_f = n n_fine/N``.
+    sigma, e : float
+        Diameter and restitution coefficient.
+    H : float
+        Channel width.
+    n_fine : int
+        Collision cells.
+    periodic : bool
+        Lees–Edwards cell (else walls).
+    shift_le : float
+        ``gamma_dot H``.
+    rng : numpy.random.Generator
+    order, start, cnt, cellf : ndarray
+        Fine-cell sort (:func:`sort_cells`).
+    n_cells : int
+        Sampling cells of ``pc``.
+    pc : ndarray, shape (n_cells, N_COLL)
+        Virial sums ``(1+e)/2 (g.k) sigma k_a k_b``, shared along the segment ``i``-``j``
+        (:func:`_add_segment`); added to only if ``do_pc``.
+    log : ndarray, shape (M, N_LOG)
+        The first ``M`` collisions (columns: :data:`N_LOG`); ``M = 0``: none.
+    counts : ndarray of int64, shape (>= 4,)
+        ``counts[3]`` += bound violations.
+
+    Returns
+    -------
+    n_coll, n_cand : int
+    """
+    N = y.shape[0]
+    dyf = H / n_fine
+    R = int(math.floor(sigma / dyf)) + 1
+    wref = np.zeros((n_fine, 3))
+    rref = np.zeros(n_fine)
+    for m in range(n_fine):
+        c = cnt[m]
+        if c == 0:
+            continue
+        for q in range(start[m], start[m] + c):
+            i = order[q]
+            wref[m, 0] += v[i, 0]
+            wref[m, 1] += v[i, 1]
+            wref[m, 2] += v[i, 2]
+        wref[m, 0] /= c
+        wref[m, 1] /= c
+        wref[m, 2] /= c
+        rref[m] = kernels._max_speed(v, order[start[m]:start[m] + c], c, wref[m, 0],
+                                     wref[m, 1], wref[m, 2])
+    cmax = np.zeros(n_fine, dtype=np.int64)
+    for m in range(n_fine):
+        best = 0
+        for d in range(-R, R + 1):
+            mm = m + d
+            if periodic:
+                mm = mm % n_fine
+            elif mm < 0 or mm >= n_fine:
+                continue
+            if cnt[mm] > best:
+                best = cnt[mm]
+        cmax[m] = best
+    beta = 0.5 * (1.0 + e)
+    base = 0.5 * pf_fine * sigma * sigma * 4.0 * math.pi
+    k = np.empty(3)
+    n_coll = 0
+    n_cand = 0
+    n_log = log.shape[0]
+    h2 = 0.5 * H
+    for i in range(N):
+        mi = cellf[i]
+        Ci = cmax[mi]
+        if Ci == 0:
+            continue
+        W = _esmc_bound(v[i, 0], v[i, 1], v[i, 2], mi, R, n_fine, periodic, shift_le, cnt,
+                        wref, rref)
+        t = 0.0
+        while True:
+            rate = base * Ci * W
+            if rate <= 0.0:
+                break
+            t += rng.standard_exponential() / rate
+            if t > h:
+                break
+            n_cand += 1
+            kernels._uniform_k(rng, k)
+            yp = y[i] + sigma * k[1]
+            sx = 0.0
+            yq = yp
+            if yp > h2:
+                if not periodic:
+                    continue
+                yq = yp - H
+                sx = shift_le
+            elif yp < -h2:
+                if not periodic:
+                    continue
+                yq = yp + H
+                sx = -shift_le
+            m = int((yq + h2) / dyf)
+            if m < 0:
+                m = 0
+            elif m >= n_fine:
+                m = n_fine - 1
+            r = int(rng.random() * Ci)
+            if r >= cnt[m]:
+                continue
+            j = order[start[m] + r]
+            if j == i:
+                continue
+            g0 = v[i, 0] - v[j, 0] - sx
+            g1 = v[i, 1] - v[j, 1]
+            g2 = v[i, 2] - v[j, 2]
+            gk = g0 * k[0] + g1 * k[1] + g2 * k[2]
+            if gk <= 0.0:
+                continue
+            if gk > W:
+                counts[3] += 1
+            elif rng.random() * W >= gk:
+                continue
+            if n_coll < n_log:
+                row = log[n_coll]
+                row[0] = i
+                row[1] = j
+                row[2] = k[0]
+                row[3] = k[1]
+                row[4] = k[2]
+                row[5] = gk
+                row[6] = sx
+                row[7] = y[i]
+                row[8] = y[j]
+            a = beta * gk
+            for d in range(3):
+                v[i, d] -= a * k[d]
+                v[j, d] += a * k[d]
+            if do_pc:
+                _add_segment(pc, y[i], yp, H, n_cells, periodic, a * sigma, k)
+            n_coll += 1
+            # partner cell's spread may have grown; i's bound is recomputed
+            mj = cellf[j]
+            s2 = math.sqrt((v[j, 0] - wref[mj, 0]) ** 2 + (v[j, 1] - wref[mj, 1]) ** 2
+                           + (v[j, 2] - wref[mj, 2]) ** 2)
+            if s2 > rref[mj]:
+                rref[mj] = s2
+            s1 = math.sqrt((v[i, 0] - wref[mi, 0]) ** 2 + (v[i, 1] - wref[mi, 1]) ** 2
+                           + (v[i, 2] - wref[mi, 2]) ** 2)
+            if s1 > rref[mi]:
+                rref[mi] = s1
+            W = _esmc_bound(v[i, 0], v[i, 1], v[i, 2], mi, R, n_fine, periodic, shift_le,
+                            cnt, wref, rref)
+    return n_coll, n_cand
+
+
 @numba.njit(cache=True)
 def update_profile(y, v, H, n_cells, lam, A, U):
     """Running (exponential) average of the cell-mean ``c_x`` (docs/enskog.md §8.1).
@@ -448,7 +706,7 @@ def update_profile(y, v, H, n_cells, lam, A, U):
 @numba.njit(cache=True)
 def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, kind,
               uw_lo, uw_hi, Tw, chi, rng, wall_acc, acc, do_sample, series, counts,
-              enskog, sigma, lam, prof_A, prof_U, pc_acc):
+              enskog, sigma, lam, prof_A, prof_U, pc_acc, n_fine=1, esmc_log=None):
     """Advance ``n_steps`` Strang steps (flight ``h/2``, collide ``h``, flight ``h/2``).
 
     Parameters
@@ -469,11 +727,13 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
         Sample after every step.
     series : ndarray, shape (n_steps, 3)
         Per step: channel mean of ``|w|^2/3``, of ``w_x w_y`` and the collisions.
-    counts : ndarray of int64, shape (3,)
-        Accumulated collisions, candidates and particles found outside (always 0).
-    enskog : bool
-        Collide with the Enskog mean-velocity shift (:func:`collide_cell_enskog`); ``False``
-        is the Boltzmann DSMC, unchanged.
+    counts : ndarray of int64, shape (4,)
+        Accumulated collisions, candidates, particles found outside (always 0) and ESMC bound
+        violations (:func:`collide_esmc`).
+    enskog : int
+        Collisions: ``0`` (or ``False``) the Boltzmann DSMC, unchanged; ``1`` (or ``True``) the
+        Enskog mean-velocity shift (:func:`collide_cell_enskog`); ``2`` the Enskog simulation
+        Monte Carlo (:func:`collide_esmc`, partner at ``y_i + sigma k_y``).
     sigma : float
         Particle diameter (contact distance of the shift).
     lam : float
@@ -484,6 +744,10 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
         Cell-mean ``c_x`` profile used by the shift (modified in place).
     pc_acc : ndarray, shape (n_cells, N_COLL)
         Virial sums of the collisions (added to only if ``enskog`` and ``do_sample``).
+    n_fine : int
+        ESMC collision cells (``enskog = 2``).
+    esmc_log : ndarray, shape (M, N_LOG), optional
+        ESMC: log of the first ``M`` collisions of each step (tests).
     """
     N = y.shape[0]
     order = np.empty(N, dtype=np.int64)
@@ -496,12 +760,38 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
     periodic = kind == BC_PERIODIC
     shift_le = gamma_dot * H
     pc_dummy = np.zeros(N_COLL)
+    if enskog == 2:
+        f_order = np.empty(N, dtype=np.int64)
+        f_start = np.empty(n_fine, dtype=np.int64)
+        f_cnt = np.empty(n_fine, dtype=np.int64)
+        f_cell = np.empty(N, dtype=np.int64)
+        f_fill = np.empty(n_fine, dtype=np.int64)
+        # F_N/V_f from the sampling cells' F_N/V (pair_factor = n n_cells/N)
+        pf_fine = pair_factor * n_fine / n_cells
+    else:
+        f_order = order
+        f_start = start
+        f_cnt = cnt
+        f_cell = cell
+        f_fill = fill
+        pf_fine = 0.0
+    if esmc_log is None:
+        log = np.zeros((0, N_LOG))
+    else:
+        log = esmc_log
     for s in range(n_steps):
         counts[2] += move(y, v, 0.5 * h, H, gamma_dot, inv_tau, kind, uw_lo, uw_hi, Tw, chi,
                           rng, wall_acc)
         sort_cells(y, H, n_cells, order, start, cnt, cell, fill)
         nc_step = 0
-        if enskog:
+        if enskog == 2:
+            sort_cells(y, H, n_fine, f_order, f_start, f_cnt, f_cell, f_fill)
+            nc, nd = collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le,
+                                  rng, f_order, f_start, f_cnt, f_cell, n_cells, pc_acc,
+                                  do_sample, log, counts)
+            nc_step += nc
+            counts[1] += nd
+        elif enskog:
             update_profile(y, v, H, n_cells, lam, prof_A, prof_U)
             S = profile_slope_bound(prof_U, dy, n_cells, periodic, shift_le)
             for k in range(n_cells):
