@@ -138,6 +138,9 @@ def centre_T_error(sub: np.ndarray, L: int, av: np.ndarray, yc: np.ndarray, n_re
     return (rel if math.isfinite(rel) else math.inf), int(nb), float(tau)
 _GAMMA = units.GAMMA_DOT_REDUCED
 _SIGMA = 1.0
+#: string values of ``run_couette(enskog=...)`` and their kernel modes (``False`` is 0, ``True``
+#: is 1 = ``"shift"``)
+ENSKOG_MODES = {"shift": 1, "esmc": 2}
 #: components of the collisional (virial) stress, in the kernel's order
 COLL_COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")
 #: extra output fields with ``enskog=True``: collisional stress ``Pc_ab`` and total
@@ -455,8 +458,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 wall_speed: float | None = None, initial_slope: float | None = None,
                 T0_star: float = 100.0, n_particles: int = 20000, dt: float = 0.02,
                 t_transient: float | None = None, t_average: float = 1000.0, seed: int = 0,
-                enskog: bool = False, enskog_u_time: float = 20.0,
-                on_unsteady: str = "raise", progress: bool = False,
+                enskog: bool | str = False, enskog_u_time: float = 20.0,
+                esmc_cell: float = 0.25, on_unsteady: str = "raise", progress: bool = False,
                 initial_profile: InitialProfile | dict | None = None,
                 target_error: float | None = None, t_average_max: float | None = None,
                 min_blocks: int = MIN_BLOCKS) -> CouetteDSMCResult:
@@ -493,17 +496,29 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         (``initial_profile`` given).
     seed : int
         Seed of the PCG64 generator driving the run (reproducible).
-    enskog : bool
-        Dilute-Enskog collisions (docs/enskog.md §8): the partner
+    enskog : {False, True, "shift", "esmc"}
+        ``True`` or ``"shift"``: dilute-Enskog collisions with the mean-velocity shift
+        (docs/enskog.md §8.1): the partner
         of particle ``i`` stands for a particle at ``y_i + sigma k``, its velocity is taken
         about the mean there, ``g = c_i - c_j - [u(y_i + sigma k_y) - u(y_j)] e_x`` (``u``: the
         running-average cell-mean profile, interpolated linearly), and the collisional
         (virial) stress is accumulated per cell; the momentum exchange stays local, so the
         collisional transfer in space is not modelled.  ``sigma = 1`` (the unit; ``n = 6 phi/pi``,
-        ``g0 = 1``).  ``False`` (default) is the Boltzmann DSMC, bit-for-bit unchanged.
+        ``g0 = 1``).  ``"esmc"``: the Enskog simulation Monte Carlo of Montanero & Santos
+        (docs/enskog.md §8.3, :func:`granhydro.dsmc.couette_kernels.collide_esmc`): the
+        partner is drawn from the collision cell (width ``esmc_cell``) containing
+        ``y_i + sigma k_y``, with the actual velocities, none beyond a wall, so momentum and
+        energy are exchanged across ``sigma`` (collisional transfer) and the partner sees the
+        density and temperature there; ``g0 = 1``.  Both Enskog modes add the collisional
+        stress ``Pc_ab`` and ``Ptot_ab`` (``ENSKOG_FIELDS``).  ``False`` (default) is the
+        Boltzmann DSMC, bit-for-bit unchanged.
     enskog_u_time : float
         Relaxation time (``1/gamma_dot``) of the running average of the cell-mean velocity
         profile used by the shift (> 0, at least ``dt``).
+    esmc_cell : float
+        Width of the ESMC collision cells in ``sigma``, in (0, 1] (``enskog = "esmc"``; the
+        cells are ``ceil(H/esmc_cell)`` equal slabs, independent of the ``n_cells`` sampling
+        cells).
     on_unsteady : {"raise", "return"}
         What to do if the averaging window shows a trend.
     progress : bool
@@ -581,11 +596,18 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                              "target_error")
     if on_unsteady not in ("raise", "return"):
         raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
-    if not isinstance(enskog, (bool, np.bool_)):
-        raise ParameterError(f"enskog must be true or false, got {enskog!r}")
-    enskog = bool(enskog)
+    if isinstance(enskog, (bool, np.bool_)):
+        enskog = bool(enskog)
+        mode = int(enskog)
+    elif isinstance(enskog, str) and enskog in ENSKOG_MODES:
+        mode = ENSKOG_MODES[enskog]
+        enskog = True if enskog == "shift" else enskog
+    else:
+        raise ParameterError(f"enskog must be one of False, True, 'shift' (= True) or 'esmc', "
+                             f"got {enskog!r}")
+    esmc_cell = check_range("esmc_cell", esmc_cell, 0.0, 1.0, hi_open=False)
     enskog_u_time = check_range("enskog_u_time", enskog_u_time, 0.0, None)
-    if enskog and enskog_u_time < dt:
+    if mode == 1 and enskog_u_time < dt:
         raise ParameterError(f"enskog_u_time = {enskog_u_time:g} must be at least dt = {dt:g}")
     uw = 0.5 * _GAMMA * H if wall_speed is None else float(wall_speed)
     slope = _GAMMA if initial_slope is None else float(initial_slope)
@@ -623,7 +645,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     sub = np.zeros((n_sub, n_cells, N_ACC))
     wall_acc = np.zeros((2, N_WALL))
     wall_sub = np.zeros((n_sub, 2, N_WALL))
-    counts = np.zeros(3, dtype=np.int64)
+    counts = np.zeros(4, dtype=np.int64)
     args = (h, H, n_cells, _GAMMA, inv_tau, pair_factor, e, kind, -uw, uw, Tw, chi, rng)
     # Enskog shift: running average of the cell-mean c_x (start: the initial profile)
     prof_A = np.zeros((n_cells, 2))
@@ -633,7 +655,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     lam = min(1.0, dt / enskog_u_time)
     pc_sub = np.zeros((n_sub if enskog else 1, n_cells if enskog else 1, N_COLL))
     pc_tr = np.zeros((1, N_COLL))
-    ens = (enskog, _SIGMA, lam, prof_A, prof_U)
+    ens = (mode, _SIGMA, lam, prof_A, prof_U)
+    n_fine = int(math.ceil(H / (esmc_cell * _SIGMA) - 1e-9)) if mode == 2 else 1
     bar = _progress(n_tr + n_av, progress, f"DSMC Couette e={e:g} St={St:g} {walls}")
     t0 = time.perf_counter()
     done = 0
@@ -642,7 +665,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     while done < n_tr:
         m = min(2000, n_tr - done)
         run_steps(y, v, m, *args, wall_tr, dummy, False, series[done:done + m], counts, *ens,
-                  pc_tr)
+                  pc_tr, n_fine)
         done += m
         if bar is not None:
             bar.update(m)
@@ -650,7 +673,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     for b in range(n_sub):
         wa = np.zeros((2, N_WALL))
         run_steps(y, v, L, *args, wa, sub[b], True, series[done:done + L], counts, *ens,
-                  pc_sub[b] if enskog else pc_tr)
+                  pc_sub[b] if enskog else pc_tr, n_fine)
         wall_sub[b] = wa
         wall_acc += wa
         done += L
@@ -685,7 +708,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 wa = np.zeros((2, N_WALL))
                 pb = np.zeros((n_cells, N_COLL)) if enskog else pc_tr
                 run_steps(y, v, L, *args, wa, sb, True, series[done:done + L], counts, *ens,
-                          pb)
+                          pb, n_fine)
                 subs.append(sb)
                 walls_l.append(wa)
                 if enskog:
@@ -788,8 +811,10 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     if target_error is not None:
         params["target_error"] = target_error
         params["t_average_max"] = t_average_max
-    if enskog:
+    if mode == 1:
         params["enskog_u_time"] = enskog_u_time
+    if mode == 2:
+        params["esmc_cell"] = esmc_cell
     diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
                 tau_int=float(tau * dt), n_collisions=int(counts[0]),
                 collisions_per_second=float(counts[0]) / max(wall_time, 1e-12),
@@ -799,6 +824,9 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 mean_T_star=float(val[i_wT] / u2), mean_T_star_err=float(err[i_wT] / u2),
                 mass_per_area=mass, mass_per_area_exact=n * H,
                 mean_velocity_initial=p0.tolist(), mean_velocity_final=(v.sum(axis=0) / N).tolist())
+    if mode == 2:
+        diag["esmc_cells"] = n_fine
+        diag["esmc_bound_violations"] = int(counts[3])
     if target_error is not None:
         diag["chunks"] = chunks
         diag["target_met"] = bool(chunks[-1]["standard_error"] <= target_error
@@ -815,7 +843,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
             errors_d[name] = err[off + j * n_cells: off + (j + 1) * n_cells]
         extra = dict(blocks_collisional=np.array(
             [obs(b)[off: off + N_COLL * n_cells].reshape(N_COLL, n_cells) for b in bm]),
-            profile_u=prof_U.copy())
+            profile_u=prof_U.copy() if mode == 1 else np.zeros(0))
     res = CouetteDSMCResult(params=params, y=yc, fields=fields_d, errors=errors_d, blocks=blocks,
                             block_t=block_t, wall=wall, steady=steady, diagnostics=diag,
                             t=np.arange(1, n_tr + n_av + 1) * dt, T_series=series[:, 0] / u2,
