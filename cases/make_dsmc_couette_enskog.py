@@ -19,6 +19,12 @@ prints the means over the seeds with their standard errors (scatter of the indep
 The centre is the mean of the two central cells, as in ``granhydro inspect``; ``--centre-cells``
 widens it.  The wall slip is ``1 - u(wall)/U_w`` with ``u`` extrapolated linearly to the wall
 faces (:meth:`granhydro.geometry.PlaneCouette.wall_slip`), averaged over the two walls.
+``--esmc`` runs the Enskog simulation Monte Carlo instead (``run_couette(enskog="esmc")``,
+partner at ``y_i + sigma k_y``; docs/enskog.md §8.3) for the same seeds and writes
+``docs/data/dsmc_couette_esmc.csv`` (per run; also the normal stress on the walls and the
+spread of the total ``P_yy + P^c_yy`` across the channel) and
+``docs/data/dsmc_couette_esmc_profiles.csv``; its table sets the ESMC beside the Boltzmann and
+shifted runs of ``docs/data/dsmc_couette_enskog.csv`` (``--esmc --reuse``: from the stored CSVs).
 ``--quick`` is a 10x shorter smoke run written to /tmp; ``--reuse`` prints the table of the
 existing CSV without running; ``--moments`` the same table from the Couette moment scheme
 (G14, Boltzmann level and Enskog terms at ``g0 = 1``; a few seconds); ``--figure`` draws
@@ -83,6 +89,9 @@ def main(argv=None) -> None:
     ap.add_argument("--t-average", type=float, default=2000.0)
     ap.add_argument("--centre-cells", type=int, default=2)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--esmc", action="store_true",
+                    help="Enskog simulation Monte Carlo runs, tabled against the stored "
+                         "Boltzmann and shifted runs")
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--reuse", action="store_true",
                     help="print the table of the existing CSV (--out) without running")
@@ -107,6 +116,10 @@ def main(argv=None) -> None:
     t_av = a.t_average / (10 if a.quick else 1)
     out = a.out or (Path("/tmp/dsmc_couette_enskog.csv") if a.quick
                     else ROOT / "docs" / "data" / "dsmc_couette_enskog.csv")
+    if a.esmc:
+        esmc(a, case, t_av, a.out or (Path("/tmp/dsmc_couette_esmc.csv") if a.quick else
+                                      ROOT / "docs" / "data" / "dsmc_couette_esmc.csv"))
+        return
     if a.reuse:
         if not out.is_file():
             ap.error(f"--reuse: {out} does not exist")
@@ -150,6 +163,85 @@ def main(argv=None) -> None:
                                                 for x in (mean[j, i], err[j, i])])
     print(f"wrote {pout}")
     summarise(rows)
+
+
+ESMC_KEYS = KEYS + ("P_yy_wall", "Ptot_yy_spread", "Ptot_yy_mean")
+
+
+def _esmc_extra(r) -> dict[str, float]:
+    """Normal stress on the walls (mean of both) and the total ``P_yy + P^c_yy`` across the
+    channel: its mean and relative spread ``(max - min)/mean`` over the cells."""
+    F = r.fields
+    tot = F["P_yy"] + F["Pc_yy"]
+    pw = 0.5 * (r.wall["lower"]["normal_stress"] + r.wall["upper"]["normal_stress"])
+    return dict(P_yy_wall=float(pw), Ptot_yy_mean=float(tot.mean()),
+                Ptot_yy_spread=float((tot.max() - tot.min()) / tot.mean()))
+
+
+def esmc(a, case, t_av: float, out: Path) -> None:
+    """``--esmc``: the ESMC runs of the main case (seeds as the other runs) and the table."""
+    m = case.model
+    d = dict(case.dsmc)
+    if not a.reuse:
+        rows, prof = [], []
+        for s in range(a.seeds):
+            seed = int(d["seed"]) + 1000 * s
+            t0 = time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                r = run_couette(m.e, m.St, m.phi, m.H, m.N, walls=m.walls, chi=m.chi,
+                                T_w_star=m.T_w_star, T0_star=case.T_star,
+                                n_particles=int(d["n_particles"]), dt=float(d["dt"]),
+                                t_transient=float(d["t_transient"]), t_average=t_av, seed=seed,
+                                enskog="esmc", on_unsteady="return")
+            c = dict(_centre(r, a.centre_cells), **_esmc_extra(r))
+            prof.append(np.array([r.fields[k] for k in PROFILE]))
+            row = dict(enskog="esmc", seed=seed, t_average=t_av, steady=r.steady,
+                       wall_time=time.perf_counter() - t0,
+                       bound_violations=r.diagnostics["esmc_bound_violations"], **c)
+            rows.append(row)
+            print(f"esmc seed={seed}: " + ", ".join(f"{k}={c[k]:.5g}" for k in ESMC_KEYS)
+                  + f"  ({row['wall_time']:.0f} s, steady={r.steady})", flush=True)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with open(out, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+        print(f"wrote {out}")
+        pout = out.with_name(out.stem + "_profiles.csv")
+        A = np.array(prof)
+        mean, err = A.mean(0), A.std(0, ddof=1) / math.sqrt(A.shape[0])
+        with open(pout, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["y"] + [x for k in PROFILE for x in (k, k + "_err")])
+            for i, yv in enumerate(r.y):
+                w.writerow([f"{yv:.6g}"] + [f"{x:.7g}" for j in range(len(PROFILE))
+                                            for x in (mean[j, i], err[j, i])])
+        print(f"wrote {pout}")
+    with open(out, newline="") as f:
+        E = [{k: float(v) for k, v in r.items() if k not in ("enskog", "steady")}
+             for r in csv.DictReader(f)]
+    base = ROOT / "docs" / "data" / "dsmc_couette_enskog.csv"
+    B = _read(base)
+
+    def ms(vals):
+        x = np.asarray(vals, dtype=float)
+        return x.mean(), x.std(ddof=1) / math.sqrt(x.size)
+
+    print(f"\n| quantity | DSMC Boltzmann | DSMC Enskog shift | ESMC | ESMC/Boltzmann |\n"
+          "|---|---|---|---|---|")
+    for k in ESMC_KEYS:
+        me, ee = ms([r[k] for r in E])
+        if k in KEYS:
+            ma, ea = ms([r[k] for r in B if not r["enskog"]])
+            mb, eb = ms([r[k] for r in B if r["enskog"]])
+            q = me / ma if ma else math.nan
+            eq = abs(q) * math.hypot(ea / ma, ee / me) if ma and me else math.nan
+            rat = f"{q:.4f} ± {eq:.4f}" if ma else "—"
+            print(f"| {k} | {ma:.5g} ± {ea:.2g} | {mb:.5g} ± {eb:.2g} | {me:.5g} ± {ee:.2g} "
+                  f"| {rat} |")
+        else:
+            print(f"| {k} | | | {me:.5g} ± {ee:.2g} | |")
 
 
 def summarise(rows: list[dict]) -> None:

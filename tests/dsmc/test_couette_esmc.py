@@ -1,0 +1,192 @@
+"""The Enskog simulation Monte Carlo of the Couette DSMC (docs/enskog.md §8.3).
+
+References are independent of the code: the Enskog equilibrium closed forms (collisional
+pressure, collision frequency), the conservation laws and the collision rule replayed from a
+log of the collisions, and the bit-for-bit identity of the existing modes.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from granhydro.dsmc import couette_kernels as dk
+from granhydro.dsmc.couette import run_couette
+from granhydro.errors import ParameterError
+from granhydro.geometry import BC_PERIODIC, BC_SPECULAR
+
+
+def _box(N, H, T, seed, phi):
+    rng = np.random.default_rng(seed)
+    y = -0.5 * H + H * rng.random(N)
+    v = rng.standard_normal((N, 3)) * math.sqrt(T)
+    v -= v.mean(axis=0)
+    n = 6.0 * phi / math.pi
+    return rng, y, v, n
+
+
+def _equilibrium_chunks(N=3000, H=30.0, n_cells=6, n_fine=150, phi=0.05, h=0.05, chunks=16,
+                        steps=12, seed=3):
+    """Elastic gas at rest in a periodic cell without shear (``gamma_dot = 0``) or drag:
+    per chunk the collisional pressure ``tr P^c/3``, the kinetic ``n T`` and the collision
+    frequency per particle."""
+    rng, y, v, n = _box(N, H, 1.0, seed, phi)
+    pf = n * n_cells / N
+    out = []
+    for _ in range(chunks):
+        wall = np.zeros((2, dk.N_WALL))
+        acc = np.zeros((n_cells, dk.N_ACC))
+        series = np.zeros((steps, 3))
+        counts = np.zeros(4, dtype=np.int64)
+        pc = np.zeros((n_cells, dk.N_COLL))
+        dk.run_steps(y, v, steps, h, H, n_cells, 0.0, 0.0, pf, 1.0, BC_PERIODIC, 0.0, 0.0, 1.0,
+                     1.0, rng, wall, acc, True, series, counts, 2, 1.0, 0.1,
+                     np.zeros((n_cells, 2)), np.zeros(n_cells), pc, n_fine)
+        T = series[:, 0].mean()
+        p_c = pc[:, :3].sum() / 3.0 / n_cells * pf / (steps * h)
+        nu = 2.0 * counts[0] / (N * steps * h)
+        out.append((p_c, n * T, nu, T, counts[3]))
+    return n, np.array(out)
+
+
+def test_equilibrium_collisional_pressure_and_frequency():
+    """(a) ``p_c/p_k = (2 pi/3) n sigma^3`` (``g0 = 1``) and (c) the Enskog collision
+    frequency ``4 sqrt(pi) n sigma^2 sqrt(T)`` per particle, within 4 standard errors of the
+    chunk scatter; the bound of the thinning is never exceeded."""
+    n, A = _equilibrium_chunks()
+    ratio = A[:, 0] / A[:, 1]
+    m, se = ratio.mean(), ratio.std(ddof=1) / math.sqrt(len(ratio))
+    ref = 2.0 * math.pi / 3.0 * n
+    assert abs(m - ref) < 4.0 * se, (m, se, ref)
+    assert se < 0.03 * ref
+    nu_ref = 4.0 * math.sqrt(math.pi) * n * np.sqrt(A[:, 3])
+    q = A[:, 2] / nu_ref
+    m, se = q.mean(), q.std(ddof=1) / math.sqrt(len(q))
+    assert abs(m - 1.0) < 4.0 * se, (m, se)
+    assert se < 0.02
+    # elastic: the temperature is conserved exactly by the collisions (no walls, no drag)
+    assert np.allclose(A[:, 3], A[0, 3], rtol=1e-10)
+    assert A[:, 4].sum() == 0
+
+
+def _one_step_log(e, walls, gamma_dot=2.0, N=1500, H=12.0, n_fine=48, phi=0.1, seed=11):
+    """One ESMC collision step on a sheared Maxwellian; returns the state before, after and
+    the collision log."""
+    rng, y, v, n = _box(N, H, 4.0, seed, phi)
+    v[:, 0] += gamma_dot * y
+    periodic = walls == BC_PERIODIC
+    order = np.empty(N, dtype=np.int64)
+    start = np.empty(n_fine, dtype=np.int64)
+    cnt = np.empty(n_fine, dtype=np.int64)
+    cell = np.empty(N, dtype=np.int64)
+    fill = np.empty(n_fine, dtype=np.int64)
+    dk.sort_cells(y, H, n_fine, order, start, cnt, cell, fill)
+    v0 = v.copy()
+    log = np.zeros((5000, dk.N_LOG))
+    counts = np.zeros(4, dtype=np.int64)
+    pc = np.zeros((4, dk.N_COLL))
+    nc, nd = dk.collide_esmc(y, v, 0.5, n * n_fine / N, 1.0, e, H, n_fine, periodic,
+                             gamma_dot * H, rng, order, start, cnt, cell, 4, pc, True, log,
+                             counts)
+    assert 50 < nc <= log.shape[0] and nd >= nc
+    return y, v0, v, log[:nc], H, n_fine, pc
+
+
+@pytest.mark.parametrize("walls", [BC_PERIODIC, BC_SPECULAR])
+@pytest.mark.parametrize("e", [1.0, 0.7])
+def test_collision_log_replays_the_rule(e, walls):
+    """(b) Replaying the logged collisions with the inelastic hard-sphere rule on the actual
+    velocities (partner image shifted by ``gamma_dot H`` across the Lees–Edwards boundary)
+    reproduces the final velocities; momentum is conserved to round-off and the energy changes
+    by exactly ``-(1 - e^2)/4 (g.k)^2`` per collision; each partner sits in the collision cell
+    of ``y_i + sigma k_y``, never beyond a wall, and is not ``i``."""
+    y, v0, v1, log, H, n_fine, pc = _one_step_log(e, walls)
+    dyf = H / n_fine
+    vr = v0.copy()
+    diss = 0.0
+    for row in log:
+        i, j = int(row[0]), int(row[1])
+        k = row[2:5]
+        assert i != j
+        assert abs(k @ k - 1.0) < 1e-12
+        yp = y[i] + k[1]
+        if walls == BC_SPECULAR:
+            assert -0.5 * H <= yp <= 0.5 * H
+            assert row[6] == 0.0
+        else:
+            sx = 2.0 * H * (1 if yp > 0.5 * H else -1 if yp < -0.5 * H else 0)
+            assert row[6] == sx
+            yp = yp - H if yp > 0.5 * H else yp + H if yp < -0.5 * H else yp
+        assert int((yp + 0.5 * H) / dyf) == int((y[j] + 0.5 * H) / dyf)
+        g = vr[i] - vr[j] - np.array([row[6], 0.0, 0.0])
+        gk = g @ k
+        assert gk > 0.0 and abs(gk - row[5]) < 1e-9 * (1.0 + abs(gk))
+        E0 = 0.5 * (vr[i] @ vr[i] + vr[j] @ vr[j])
+        p0 = vr[i] + vr[j]
+        D = 0.5 * (1.0 + e) * gk * k
+        vr[i] -= D
+        vr[j] += D
+        E1 = 0.5 * (vr[i] @ vr[i] + vr[j] @ vr[j])
+        assert np.allclose(vr[i] + vr[j], p0, rtol=0, atol=1e-10 * (1 + np.abs(p0).max()))
+        # the energy of the pair in the partner image's frame loses (1-e^2)/4 (g.k)^2;
+        # the lab energy differs from that by the frame term
+        assert abs((E1 - E0) + 0.25 * (1.0 - e * e) * gk * gk - _frame_term(D, row[6])) \
+            < 1e-9 * (1.0 + E0)
+        diss += 0.25 * (1.0 - e * e) * gk * gk
+    np.testing.assert_allclose(vr, v1, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(v1.sum(axis=0), v0.sum(axis=0), rtol=0, atol=1e-8)
+    if e == 1.0 and walls == BC_SPECULAR:
+        assert abs(0.5 * (v1 ** 2).sum() - 0.5 * (v0 ** 2).sum()) < 1e-8 * (v0 ** 2).sum()
+    # virial: the trace of the sums is sum (1+e)/2 (g.k) sigma
+    tr = pc[:, 0].sum() + pc[:, 1].sum() + pc[:, 2].sum()
+    assert abs(tr - 0.5 * (1.0 + e) * log[:, 5].sum()) < 1e-9 * tr
+
+
+def _frame_term(D, sx):
+    """Lab kinetic energy change of a collision with a Lees–Edwards image partner beyond the
+    change in the image frame: the partner's lab ``c_x`` is its image's minus ``sx``, so
+    ``d(c_j^2/2)`` has the extra ``-sx D_x``."""
+    return -sx * D[0]
+
+
+def test_virial_shared_along_segment():
+    """The virial of a collision is shared between the sampling cells in proportion to the
+    length of the segment from ``y_i`` to ``y_i + sigma k_y`` in each (plane-flux form)."""
+    pc = np.zeros((4, dk.N_COLL))
+    k = np.array([0.6, 0.8, 0.0])
+    # H = 4, cells of width 1: segment [0.6, 1.4] -> cells 2 (0.4) and 3 (0.4)
+    dk._add_segment(pc, 0.6, 1.4, 4.0, 4, False, 2.0, k)
+    assert np.allclose(pc[2, 1], 0.5 * 2.0 * 0.64) and np.allclose(pc[3, 1], 0.5 * 2.0 * 0.64)
+    assert np.allclose(pc[2, 3], 0.5 * 2.0 * 0.48)
+    assert pc[0].sum() == 0 and pc[1].sum() == 0
+    # periodic: the segment [1.8, 2.2] wraps to cells 3 and 0
+    pc[:] = 0.0
+    dk._add_segment(pc, 1.8, 2.2, 4.0, 4, True, 1.0, k)
+    assert np.allclose(pc[3, 1], 0.32) and np.allclose(pc[0, 1], 0.32)
+
+
+def test_interface_and_existing_modes():
+    """``enskog="shift"`` is ``True`` bit for bit; bad values name the parameter and the
+    allowed ones; ``"esmc"`` runs, stores the collisional stress and its parameters."""
+    kw = dict(n_particles=400, t_transient=0.4, t_average=0.8, seed=5, on_unsteady="return")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)    # few blocks in a short run
+        a = run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog=True, **kw)
+        b = run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog="shift", **kw)
+        c = run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog="esmc", **kw)
+    for key in a.fields:
+        np.testing.assert_array_equal(a.fields[key], b.fields[key])
+    assert b.params["enskog"] is True
+    with pytest.raises(ParameterError, match="enskog.*'esmc'"):
+        run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog="enskog", **kw)
+    with pytest.raises(ParameterError, match="enskog"):
+        run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog=1, **kw)
+    with pytest.raises(ParameterError, match="esmc_cell"):
+        run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog="esmc", esmc_cell=1.5, **kw)
+    assert c.params["enskog"] == "esmc" and c.params["esmc_cell"] == 0.25
+    assert c.diagnostics["esmc_cells"] == 48
+    assert np.all(c.fields["Pc_yy"] > 0)
+    np.testing.assert_allclose(c.fields["Ptot_yy"], c.fields["P_yy"] + c.fields["Pc_yy"])
