@@ -15,7 +15,9 @@ A case file selects the scene and nothing more than it needs::
     g0 = 1.0                # contact pair correlation (> 0); default 1, Carnahan-Starling with
                             # enskog (the DSMC is dilute: 1 with method = "dsmc")
     enskog = false          # finite-size (Enskog) terms: moment solvers (docs/enskog.md §6),
-                            # Enskog shift in the DSMC (docs/enskog.md §8)
+                            # Enskog shift in the DSMC (docs/enskog.md §8); with
+                            # method = "dsmc" also "shift" (= true) or "esmc": the Enskog
+                            # simulation Monte Carlo (partner at y + sigma k, §8.3)
 
     [geometry]
     kind = "couette"        # "couette" (walls at -/+H/2) | "uniform_shear" (Lees–Edwards)
@@ -80,7 +82,7 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
     "model": {"level": ((str,), "G14"), "accuracy": (_NUM, 0.02),
               "sources": ((str,), None), "e": (_NUM, 0.9),
               "St": (_NUM + (str,), "inf"), "phi": (_NUM, 0.01), "g0": (_NUM, None),
-              "enskog": ((bool,), False)},
+              "enskog": ((bool, str), False)},
     "geometry": {"kind": ((str,), "couette"), "H_lambda": (_NUM, None), "H_sigma": (_NUM, None),
                  "N": ((int,), 100), "limiter": ((str,), "mc")},
     "walls": {"kind": ((str,), "specular"), "chi": (_NUM, 1.0), "T_w_star": (_NUM, 1.0)},
@@ -94,6 +96,9 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
              "t_average_max": (_NUM, None), "replicas": ((int,), 1)},
 }
 METHODS = ("moments", "dsmc")
+#: string values of ``model.enskog`` (DSMC only): the mean-velocity shift (= true) and the
+#: Enskog simulation Monte Carlo (docs/enskog.md §8.3)
+ENSKOG_DSMC = ("shift", "esmc")
 #: ``model.level`` that chooses the level by accuracy (granhydro.auto_level)
 AUTO = "auto"
 
@@ -237,6 +242,14 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
         raise CaseFileError("a [walls] table needs 'geometry.kind' = \"couette\" (uniform shear "
                             "has no walls: Lees-Edwards periodic images)")
     phi = m["phi"]
+    if isinstance(m["enskog"], str):
+        if m["enskog"] not in ENSKOG_DSMC:
+            raise CaseFileError(f"'model.enskog' must be true, false or, with 'solver.method' = "
+                                f"\"dsmc\", one of {ENSKOG_DSMC}; got {m['enskog']!r}")
+        if c["solver"]["method"] != "dsmc" or m["level"] == AUTO:
+            raise CaseFileError(f"'model.enskog' = {m['enskog']!r} selects a DSMC collision "
+                                "model: it needs 'solver.method' = \"dsmc\" (moment solvers: "
+                                "true or false)")
     from .auto_level import LADDER, check_accuracy, check_case
 
     accuracy = check_accuracy(m["accuracy"])
@@ -258,7 +271,7 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
         model = CouetteModel(level=level, sources=m["sources"], e=float(m["e"]), St=float(St),
                              phi=float(phi),
                              g0=_g0(m["g0"], m["enskog"], phi, c["solver"]["method"]),
-                             enskog=m["enskog"], geometry=g["kind"], H=H, N=g["N"],
+                             enskog=bool(m["enskog"]), geometry=g["kind"], H=H, N=g["N"],
                              walls=w["kind"], chi=float(w["chi"]), T_w_star=float(w["T_w_star"]),
                              limiter=g["limiter"])
     except CaseFileError:

@@ -190,3 +190,35 @@ def test_interface_and_existing_modes():
     assert c.diagnostics["esmc_cells"] == 48
     assert np.all(c.fields["Pc_yy"] > 0)
     np.testing.assert_allclose(c.fields["Ptot_yy"], c.fields["P_yy"] + c.fields["Pc_yy"])
+
+
+def test_case_key_model_enskog_esmc(tmp_path):
+    """``model.enskog = "esmc"`` with ``solver.method = "dsmc"`` runs the ESMC and stores the
+    collisional stress; with the moment solvers, or an unknown string, the error names the key
+    and the allowed values."""
+    import tomllib
+
+    import h5py
+
+    from granhydro.case import case_from_dict
+    from granhydro.errors import CaseFileError
+    from granhydro.scenes import run_case
+    from tests.dsmc.test_couette import _CASE
+
+    raw = tomllib.loads(_CASE.replace("phi = 0.01\n", 'phi = 0.01\nenskog = "esmc"\n'))
+    case = case_from_dict(raw)
+    assert case.model.enskog is True and case.model.g0 == 1.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = run_case(case, tmp_path / "esmc.h5")
+    assert res.params["enskog"] == "esmc"
+    with h5py.File(tmp_path / "esmc.h5", "r") as f:
+        assert np.all(f["collisional_stress"]["Pc_yy"][()] > 0)
+    bad = tomllib.loads(_CASE.replace("phi = 0.01\n", 'phi = 0.01\nenskog = "full"\n'))
+    with pytest.raises(CaseFileError, match="model.enskog.*esmc"):
+        case_from_dict(bad)
+    mom = tomllib.loads(_CASE.replace("phi = 0.01\n", 'phi = 0.01\nenskog = "esmc"\n'))
+    del mom["dsmc"]
+    mom["solver"]["method"] = "moments"
+    with pytest.raises(CaseFileError, match="model.enskog.*solver.method"):
+        case_from_dict(mom)

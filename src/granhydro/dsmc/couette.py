@@ -1051,7 +1051,8 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     entry is the relative standard error of the channel temperature.  The standard errors of
     the final average are stored as ``errors/<field>`` (shape (N,)); attributes ``method =
     "dsmc"``, ``dsmc`` (JSON diagnostics and wall fluxes).  ``model.enskog = true`` runs the
-    Enskog-shift collisions (:func:`run_couette` ``enskog``) and adds the groups
+    Enskog-shift collisions (:func:`run_couette` ``enskog``), ``model.enskog = "esmc"`` the
+    Enskog simulation Monte Carlo (``enskog="esmc"``); both add the groups
     ``collisional_stress/<name>`` and ``collisional_stress_errors/<name>`` for the names of
     ``ENSKOG_FIELDS`` (``Pc_ab`` and ``Ptot_ab``; the stored ``P_ab`` fields are kinetic).
 
@@ -1098,8 +1099,10 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     from ..resources import check_particles
 
     check_particles(kw["n_particles"], "dsmc.n_particles")
+    ens = (case.raw.get("model") or {}).get("enskog")
+    ens = "esmc" if ens == "esmc" and model.enskog else bool(model.enskog)
     res = run_replicas(model.e, model.St, model.phi, model.H, model.N, on_unsteady="return",
-                       progress=bool(progress), enskog=bool(model.enskog),
+                       progress=bool(progress), enskog=ens,
                        replicas=int(d.get("replicas") or 1), **kw)
     parameters = dict(case.parameters(), model=model.as_dict(), dsmc=case.dsmc)
     w = RunWriter(out, parameters, FIELDS, res.y)
