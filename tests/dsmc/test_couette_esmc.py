@@ -222,3 +222,27 @@ def test_case_key_model_enskog_esmc(tmp_path):
     mom["solver"]["method"] = "moments"
     with pytest.raises(CaseFileError, match="model.enskog.*solver.method"):
         case_from_dict(mom)
+
+
+@pytest.mark.slow
+def test_lees_edwards_esmc_matches_the_shift_in_uniform_shear():
+    """In uniform shear (Lees–Edwards cell, e = 0.9, St = 10, phi = 0.05) the Enskog partner
+    distribution at ``y + sigma k_y`` is the local one moved by ``gamma_dot sigma k_y``: the
+    mean-velocity shift is then exact, and the ESMC (a different algorithm: partner drawn at the
+    contact point, momentum exchanged across sigma) must give the same T* and collisional shear
+    stress within 4 standard errors (+ 0.5 % for the cell discretisation)."""
+    lam = 1.0 / (math.sqrt(2.0) * math.pi * 6.0 * 0.05 / math.pi)
+    kw = dict(walls="periodic", n_particles=3000, T0_star=300.0, dt=0.02, t_transient=60.0,
+              t_average=800.0, on_unsteady="return")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        a = run_couette(0.9, 10.0, 0.05, 4 * lam, 8, enskog=True, seed=41, **kw)
+        b = run_couette(0.9, 10.0, 0.05, 4 * lam, 8, enskog="esmc", seed=42, **kw)
+    ta, ea = a.diagnostics["mean_T_star"], a.diagnostics["mean_T_star_err"]
+    tb, eb = b.diagnostics["mean_T_star"], b.diagnostics["mean_T_star_err"]
+    assert abs(tb / ta - 1.0) < 4.0 * math.hypot(ea / ta, eb / tb) + 0.005, (ta, ea, tb, eb)
+    pa = np.mean(a.fields["Pc_xy"]) / np.mean(a.fields["P_xy"])
+    pb = np.mean(b.fields["Pc_xy"]) / np.mean(b.fields["P_xy"])
+    ea = np.mean(a.errors["Pc_xy"]) / abs(np.mean(a.fields["Pc_xy"])) * abs(pa)
+    eb = np.mean(b.errors["Pc_xy"]) / abs(np.mean(b.fields["Pc_xy"])) * abs(pb)
+    assert abs(pb - pa) < 4.0 * math.hypot(ea, eb) + 0.005 * abs(pa), (pa, ea, pb, eb)
