@@ -92,6 +92,10 @@ def main(argv=None) -> None:
     ap.add_argument("--esmc", action="store_true",
                     help="Enskog simulation Monte Carlo runs, tabled against the stored "
                          "Boltzmann and shifted runs")
+    ap.add_argument("--esmc-cell", type=float, default=0.25,
+                    help="--esmc: collision-cell width in sigma (run_couette esmc_cell)")
+    ap.add_argument("--dt", type=float, default=None,
+                    help="--esmc: time step (default: the case's dsmc.dt)")
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--reuse", action="store_true",
                     help="print the table of the existing CSV (--out) without running")
@@ -108,7 +112,7 @@ def main(argv=None) -> None:
     if a.moments:
         moments()
         return
-    if a.seeds < 2:
+    if a.seeds < (1 if a.esmc else 2):
         ap.error("--seeds must be at least 2 (the standard errors come from the seed scatter)")
     case = load_case(CASE)
     m = case.model
@@ -191,12 +195,14 @@ def esmc(a, case, t_av: float, out: Path) -> None:
                 warnings.simplefilter("ignore", RuntimeWarning)
                 r = run_couette(m.e, m.St, m.phi, m.H, m.N, walls=m.walls, chi=m.chi,
                                 T_w_star=m.T_w_star, T0_star=case.T_star,
-                                n_particles=int(d["n_particles"]), dt=float(d["dt"]),
+                                n_particles=int(d["n_particles"]),
+                                dt=float(d["dt"]) if a.dt is None else a.dt,
                                 t_transient=float(d["t_transient"]), t_average=t_av, seed=seed,
-                                enskog="esmc", on_unsteady="return")
+                                enskog="esmc", esmc_cell=a.esmc_cell, on_unsteady="return")
             c = dict(_centre(r, a.centre_cells), **_esmc_extra(r))
             prof.append(np.array([r.fields[k] for k in PROFILE]))
-            row = dict(enskog="esmc", seed=seed, t_average=t_av, steady=r.steady,
+            row = dict(enskog="esmc", seed=seed, t_average=t_av, esmc_cell=a.esmc_cell,
+                       dt=r.params["dt"], steady=r.steady,
                        wall_time=time.perf_counter() - t0,
                        bound_violations=r.diagnostics["esmc_bound_violations"], **c)
             rows.append(row)
@@ -226,7 +232,7 @@ def esmc(a, case, t_av: float, out: Path) -> None:
 
     def ms(vals):
         x = np.asarray(vals, dtype=float)
-        return x.mean(), x.std(ddof=1) / math.sqrt(x.size)
+        return x.mean(), (x.std(ddof=1) / math.sqrt(x.size) if x.size > 1 else math.nan)
 
     print(f"\n| quantity | DSMC Boltzmann | DSMC Enskog shift | ESMC | ESMC/Boltzmann |\n"
           "|---|---|---|---|---|")
