@@ -72,7 +72,8 @@ def test_equilibrium_collisional_pressure_and_frequency():
     assert A[:, 4].sum() == 0
 
 
-def _one_step_log(e, walls, gamma_dot=2.0, N=1500, H=12.0, n_fine=48, phi=0.1, seed=11):
+def _one_step_log(e, walls, gamma_dot=2.0, N=1500, H=12.0, n_fine=48, phi=0.1, seed=11,
+                  mirror=False):
     """One ESMC collision step on a sheared Maxwellian; returns the state before, after and
     the collision log."""
     rng, y, v, n = _box(N, H, 4.0, seed, phi)
@@ -90,29 +91,40 @@ def _one_step_log(e, walls, gamma_dot=2.0, N=1500, H=12.0, n_fine=48, phi=0.1, s
     pc = np.zeros((4, dk.N_COLL))
     nc, nd = dk.collide_esmc(y, v, 0.5, n * n_fine / N, 1.0, e, H, n_fine, periodic,
                              gamma_dot * H, rng, order, start, cnt, cell, 4, pc, True, log,
-                             counts)
+                             counts, mirror)
     assert 50 < nc <= log.shape[0] and nd >= nc
     return y, v0, v, log[:nc], H, n_fine, pc
 
 
-@pytest.mark.parametrize("walls", [BC_PERIODIC, BC_SPECULAR])
+@pytest.mark.parametrize("walls", [BC_PERIODIC, BC_SPECULAR, "mirror"])
 @pytest.mark.parametrize("e", [1.0, 0.7])
 def test_collision_log_replays_the_rule(e, walls):
     """(b) Replaying the logged collisions with the inelastic hard-sphere rule on the actual
     velocities (partner image shifted by ``gamma_dot H`` across the Lees–Edwards boundary)
     reproduces the final velocities; momentum is conserved to round-off and the energy changes
     by exactly ``-(1 - e^2)/4 (g.k)^2`` per collision; each partner sits in the collision cell
-    of ``y_i + sigma k_y``, never beyond a wall, and is not ``i``."""
-    y, v0, v1, log, H, n_fine, pc = _one_step_log(e, walls)
+    of ``y_i + sigma k_y``, never beyond a wall, and is not ``i``.  ``mirror`` (the wall
+    diagnostic): beyond a wall the partner is the mirror image (reflected position, ``c_y``
+    reversed), the y momentum of such a collision goes to the wall."""
+    mirror = walls == "mirror"
+    if mirror:
+        walls = BC_SPECULAR
+    y, v0, v1, log, H, n_fine, pc = _one_step_log(e, walls, mirror=mirror)
     dyf = H / n_fine
     vr = v0.copy()
     diss = 0.0
+    n_mirror = 0
     for row in log:
         i, j = int(row[0]), int(row[1])
         k = row[2:5]
         assert i != j
         assert abs(k @ k - 1.0) < 1e-12
         yp = y[i] + k[1]
+        sy = 1.0
+        if mirror and abs(yp) > 0.5 * H:
+            yp = (H if yp > 0 else -H) - yp
+            sy = -1.0
+            n_mirror += 1
         if walls == BC_SPECULAR:
             assert -0.5 * H <= yp <= 0.5 * H
             assert row[6] == 0.0
@@ -121,28 +133,36 @@ def test_collision_log_replays_the_rule(e, walls):
             assert row[6] == sx
             yp = yp - H if yp > 0.5 * H else yp + H if yp < -0.5 * H else yp
         assert int((yp + 0.5 * H) / dyf) == int((y[j] + 0.5 * H) / dyf)
-        g = vr[i] - vr[j] - np.array([row[6], 0.0, 0.0])
+        S = np.array([1.0, sy, 1.0])
+        g = vr[i] - S * vr[j] - np.array([row[6], 0.0, 0.0])
         gk = g @ k
         assert gk > 0.0 and abs(gk - row[5]) < 1e-9 * (1.0 + abs(gk))
         E0 = 0.5 * (vr[i] @ vr[i] + vr[j] @ vr[j])
-        p0 = vr[i] + vr[j]
+        p0 = vr[i] + S * vr[j]
         D = 0.5 * (1.0 + e) * gk * k
         vr[i] -= D
-        vr[j] += D
+        vr[j] += S * D
         E1 = 0.5 * (vr[i] @ vr[i] + vr[j] @ vr[j])
-        assert np.allclose(vr[i] + vr[j], p0, rtol=0, atol=1e-10 * (1 + np.abs(p0).max()))
+        assert np.allclose(vr[i] + S * vr[j], p0, rtol=0, atol=1e-10 * (1 + np.abs(p0).max()))
         # the energy of the pair in the partner image's frame loses (1-e^2)/4 (g.k)^2;
         # the lab energy differs from that by the frame term
         assert abs((E1 - E0) + 0.25 * (1.0 - e * e) * gk * gk - _frame_term(D, row[6])) \
             < 1e-9 * (1.0 + E0)
         diss += 0.25 * (1.0 - e * e) * gk * gk
     np.testing.assert_allclose(vr, v1, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(v1.sum(axis=0), v0.sum(axis=0), rtol=0, atol=1e-8)
+    if mirror:
+        assert n_mirror > 0
+    else:
+        np.testing.assert_allclose(v1.sum(axis=0), v0.sum(axis=0), rtol=0, atol=1e-8)
     if e == 1.0 and walls == BC_SPECULAR:
         assert abs(0.5 * (v1 ** 2).sum() - 0.5 * (v0 ** 2).sum()) < 1e-8 * (v0 ** 2).sum()
     # virial: the trace of the sums is sum (1+e)/2 (g.k) sigma
     tr = pc[:, 0].sum() + pc[:, 1].sum() + pc[:, 2].sum()
-    assert abs(tr - 0.5 * (1.0 + e) * log[:, 5].sum()) < 1e-9 * tr
+    full = 0.5 * (1.0 + e) * log[:, 5].sum()
+    if mirror:   # the part of a segment beyond the wall crosses no plane of the channel
+        assert 0.9 * full < tr < full
+    else:
+        assert abs(tr - full) < 1e-9 * tr
 
 
 def _frame_term(D, sx):
@@ -186,6 +206,11 @@ def test_interface_and_existing_modes():
         run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog=1, **kw)
     with pytest.raises(ParameterError, match="esmc_cell"):
         run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog="esmc", esmc_cell=1.5, **kw)
+    with pytest.raises(ParameterError, match="esmc_walls"):
+        run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog="esmc", esmc_walls="image", **kw)
+    with pytest.raises(ParameterError, match="esmc_walls.*specular"):
+        run_couette(0.9, 10.0, 0.05, 12.0, 4, enskog="esmc", esmc_walls="mirror",
+                    walls="periodic", **kw)
     assert c.params["enskog"] == "esmc" and c.params["esmc_cell"] == 0.25
     assert c.diagnostics["esmc_cells"] == 48
     assert np.all(c.fields["Pc_yy"] > 0)

@@ -459,7 +459,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 T0_star: float = 100.0, n_particles: int = 20000, dt: float = 0.02,
                 t_transient: float | None = None, t_average: float = 1000.0, seed: int = 0,
                 enskog: bool | str = False, enskog_u_time: float = 20.0,
-                esmc_cell: float = 0.25, on_unsteady: str = "raise", progress: bool = False,
+                esmc_cell: float = 0.25, esmc_walls: str = "exclude", on_unsteady: str = "raise", progress: bool = False,
                 initial_profile: InitialProfile | dict | None = None,
                 target_error: float | None = None, t_average_max: float | None = None,
                 min_blocks: int = MIN_BLOCKS) -> CouetteDSMCResult:
@@ -519,6 +519,10 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         Width of the ESMC collision cells in ``sigma``, in (0, 1] (``enskog = "esmc"``; the
         cells are ``ceil(H/esmc_cell)`` equal slabs, independent of the ``n_cells`` sampling
         cells).
+    esmc_walls : {"exclude", "mirror"}
+        ESMC at the walls: ``"exclude"`` (default) no partner beyond a wall (the excluded volume);
+        ``"mirror"`` (diagnostic, specular walls only) the mirror image of the gas beyond the
+        wall is the partner, so the walls add no excluded volume (docs/enskog.md §8.3).
     on_unsteady : {"raise", "return"}
         What to do if the averaging window shows a trend.
     progress : bool
@@ -606,6 +610,11 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         raise ParameterError(f"enskog must be one of False, True, 'shift' (= True) or 'esmc', "
                              f"got {enskog!r}")
     esmc_cell = check_range("esmc_cell", esmc_cell, 0.0, 1.0, hi_open=False)
+    if esmc_walls not in ("exclude", "mirror"):
+        raise ParameterError(f"esmc_walls must be 'exclude' or 'mirror', got {esmc_walls!r}")
+    if esmc_walls == "mirror" and (mode != 2 or walls != "specular"):
+        raise ParameterError("esmc_walls = 'mirror' needs enskog = 'esmc' and specular walls, "
+                             f"got enskog = {enskog!r}, walls = {walls!r}")
     enskog_u_time = check_range("enskog_u_time", enskog_u_time, 0.0, None)
     if mode == 1 and enskog_u_time < dt:
         raise ParameterError(f"enskog_u_time = {enskog_u_time:g} must be at least dt = {dt:g}")
@@ -657,6 +666,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     pc_tr = np.zeros((1, N_COLL))
     ens = (mode, _SIGMA, lam, prof_A, prof_U)
     n_fine = int(math.ceil(H / (esmc_cell * _SIGMA) - 1e-9)) if mode == 2 else 1
+    mirror = esmc_walls == "mirror"
     bar = _progress(n_tr + n_av, progress, f"DSMC Couette e={e:g} St={St:g} {walls}")
     t0 = time.perf_counter()
     done = 0
@@ -665,7 +675,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     while done < n_tr:
         m = min(2000, n_tr - done)
         run_steps(y, v, m, *args, wall_tr, dummy, False, series[done:done + m], counts, *ens,
-                  pc_tr, n_fine)
+                  pc_tr, n_fine, None, mirror)
         done += m
         if bar is not None:
             bar.update(m)
@@ -673,7 +683,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     for b in range(n_sub):
         wa = np.zeros((2, N_WALL))
         run_steps(y, v, L, *args, wa, sub[b], True, series[done:done + L], counts, *ens,
-                  pc_sub[b] if enskog else pc_tr, n_fine)
+                  pc_sub[b] if enskog else pc_tr, n_fine, None, mirror)
         wall_sub[b] = wa
         wall_acc += wa
         done += L
@@ -708,7 +718,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 wa = np.zeros((2, N_WALL))
                 pb = np.zeros((n_cells, N_COLL)) if enskog else pc_tr
                 run_steps(y, v, L, *args, wa, sb, True, series[done:done + L], counts, *ens,
-                          pb, n_fine)
+                          pb, n_fine, None, mirror)
                 subs.append(sb)
                 walls_l.append(wa)
                 if enskog:
@@ -815,6 +825,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         params["enskog_u_time"] = enskog_u_time
     if mode == 2:
         params["esmc_cell"] = esmc_cell
+        if mirror:
+            params["esmc_walls"] = esmc_walls
     diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
                 tau_int=float(tau * dt), n_collisions=int(counts[0]),
                 collisions_per_second=float(counts[0]) / max(wall_time, 1e-12),

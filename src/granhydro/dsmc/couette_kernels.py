@@ -462,7 +462,12 @@ def _add_segment(pc, y0, y1, H, n_cells, periodic, a, k):
         if a1 <= a0:
             continue
         w = (a1 - a0) / span
-        cc = c % n_cells if periodic else min(n_cells - 1, max(0, c))
+        if periodic:
+            cc = c % n_cells
+        elif c < 0 or c >= n_cells:
+            continue        # beyond a wall (mirror partners): no plane of the channel
+        else:
+            cc = c
         pc[cc, 0] += w * v0
         pc[cc, 1] += w * v1
         pc[cc, 2] += w * v2
@@ -472,14 +477,20 @@ def _add_segment(pc, y0, y1, H, n_cells, periodic, a, k):
 
 
 @numba.njit(cache=True)
-def _esmc_bound(vi0, vi1, vi2, mc, R, n_fine, periodic, shift_le, cnt, wref, rref):
+def _esmc_bound(vi0, vi1, vi2, mc, R, n_fine, periodic, shift_le, cnt, wref, rref,
+                mirror=False):
     """Upper bound of ``|c_i - c_j|`` over the partners ``j`` of the fine cells within ``R`` of
     ``mc``: ``max_m (|c_i - w_m| + r_m)`` (``w_m`` mean, ``r_m`` largest deviation of cell
-    ``m``; periodic images carry the Lees–Edwards shift of ``c_x``)."""
+    ``m``; periodic images carry the Lees–Edwards shift of ``c_x``, mirror images beyond a wall
+    the reversed ``c_y``)."""
     W = 0.0
     for d in range(-R, R + 1):
         m = mc + d
         sx = 0.0
+        sy = 1.0
+        if mirror and not periodic and (m < 0 or m >= n_fine):
+            m = -1 - m if m < 0 else 2 * n_fine - 1 - m
+            sy = -1.0
         if periodic:
             if m < 0:
                 m += n_fine
@@ -491,7 +502,7 @@ def _esmc_bound(vi0, vi1, vi2, mc, R, n_fine, periodic, shift_le, cnt, wref, rre
             continue
         if cnt[m] == 0:
             continue
-        b = math.sqrt((vi0 - wref[m, 0] - sx) ** 2 + (vi1 - wref[m, 1]) ** 2
+        b = math.sqrt((vi0 - wref[m, 0] - sx) ** 2 + (vi1 - sy * wref[m, 1]) ** 2
                       + (vi2 - wref[m, 2]) ** 2) + rref[m]
         if b > W:
             W = b
@@ -500,7 +511,7 @@ def _esmc_bound(vi0, vi1, vi2, mc, R, n_fine, periodic, shift_le, cnt, wref, rre
 
 @numba.njit(cache=True)
 def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng, order,
-                 start, cnt, cellf, n_cells, pc, do_pc, log, counts):
+                 start, cnt, cellf, n_cells, pc, do_pc, log, counts, mirror=False):
     """Enskog simulation Monte Carlo collisions of all particles during ``h`` (docs/enskog.md
     §8.3; Montanero & Santos' ESMC, dilute ``g0 = 1``).
 
@@ -552,6 +563,11 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
         The first ``M`` collisions (columns: :data:`N_LOG`); ``M = 0``: none.
     counts : ndarray of int64, shape (>= 4,)
         ``counts[3]`` += bound violations.
+    mirror : bool
+        Diagnostic (walls only): a contact point beyond a wall has the mirror image of the
+        particle at the reflected position as partner (``c_y`` reversed, the change ``D`` given
+        back to the real particle reflected), i.e. no excluded volume at the walls, as a specular
+        wall seen by a gas that fills its mirror image.
 
     Returns
     -------
@@ -583,6 +599,10 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
             mm = m + d
             if periodic:
                 mm = mm % n_fine
+            elif mirror and mm < 0:
+                mm = -1 - mm
+            elif mirror and mm >= n_fine:
+                mm = 2 * n_fine - 1 - mm
             elif mm < 0 or mm >= n_fine:
                 continue
             if cnt[mm] > best:
@@ -601,7 +621,7 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
         if Ci == 0:
             continue
         W = _esmc_bound(v[i, 0], v[i, 1], v[i, 2], mi, R, n_fine, periodic, shift_le, cnt,
-                        wref, rref)
+                        wref, rref, mirror)
         t = 0.0
         while True:
             rate = base * Ci * W
@@ -615,16 +635,25 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
             yp = y[i] + sigma * k[1]
             sx = 0.0
             yq = yp
+            sy = 1.0
             if yp > h2:
-                if not periodic:
+                if periodic:
+                    yq = yp - H
+                    sx = shift_le
+                elif mirror:
+                    yq = H - yp
+                    sy = -1.0
+                else:
                     continue
-                yq = yp - H
-                sx = shift_le
             elif yp < -h2:
-                if not periodic:
+                if periodic:
+                    yq = yp + H
+                    sx = -shift_le
+                elif mirror:
+                    yq = -H - yp
+                    sy = -1.0
+                else:
                     continue
-                yq = yp + H
-                sx = -shift_le
             m = int((yq + h2) / dyf)
             if m < 0:
                 m = 0
@@ -637,7 +666,7 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
             if j == i:
                 continue
             g0 = v[i, 0] - v[j, 0] - sx
-            g1 = v[i, 1] - v[j, 1]
+            g1 = v[i, 1] - sy * v[j, 1]
             g2 = v[i, 2] - v[j, 2]
             gk = g0 * k[0] + g1 * k[1] + g2 * k[2]
             if gk <= 0.0:
@@ -658,9 +687,12 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
                 row[7] = y[i]
                 row[8] = y[j]
             a = beta * gk
-            for d in range(3):
-                v[i, d] -= a * k[d]
-                v[j, d] += a * k[d]
+            v[i, 0] -= a * k[0]
+            v[i, 1] -= a * k[1]
+            v[i, 2] -= a * k[2]
+            v[j, 0] += a * k[0]
+            v[j, 1] += sy * a * k[1]
+            v[j, 2] += a * k[2]
             if do_pc:
                 _add_segment(pc, y[i], yp, H, n_cells, periodic, a * sigma, k)
             n_coll += 1
@@ -675,7 +707,7 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
             if s1 > rref[mi]:
                 rref[mi] = s1
             W = _esmc_bound(v[i, 0], v[i, 1], v[i, 2], mi, R, n_fine, periodic, shift_le,
-                            cnt, wref, rref)
+                            cnt, wref, rref, mirror)
     return n_coll, n_cand
 
 
@@ -706,7 +738,8 @@ def update_profile(y, v, H, n_cells, lam, A, U):
 @numba.njit(cache=True)
 def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, kind,
               uw_lo, uw_hi, Tw, chi, rng, wall_acc, acc, do_sample, series, counts,
-              enskog, sigma, lam, prof_A, prof_U, pc_acc, n_fine=1, esmc_log=None):
+              enskog, sigma, lam, prof_A, prof_U, pc_acc, n_fine=1, esmc_log=None,
+              esmc_mirror=False):
     """Advance ``n_steps`` Strang steps (flight ``h/2``, collide ``h``, flight ``h/2``).
 
     Parameters
@@ -748,6 +781,8 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
         ESMC collision cells (``enskog = 2``).
     esmc_log : ndarray, shape (M, N_LOG), optional
         ESMC: log of the first ``M`` collisions of each step (tests).
+    esmc_mirror : bool
+        ESMC diagnostic: mirror partners beyond the walls (:func:`collide_esmc`).
     """
     N = y.shape[0]
     order = np.empty(N, dtype=np.int64)
@@ -788,7 +823,7 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
             sort_cells(y, H, n_fine, f_order, f_start, f_cnt, f_cell, f_fill)
             nc, nd = collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le,
                                   rng, f_order, f_start, f_cnt, f_cell, n_cells, pc_acc,
-                                  do_sample, log, counts)
+                                  do_sample, log, counts, esmc_mirror)
             nc_step += nc
             counts[1] += nd
         elif enskog:
