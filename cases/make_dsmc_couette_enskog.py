@@ -94,6 +94,8 @@ def main(argv=None) -> None:
                          "Boltzmann and shifted runs")
     ap.add_argument("--esmc-cell", type=float, default=0.25,
                     help="--esmc: collision-cell width in sigma (run_couette esmc_cell)")
+    ap.add_argument("--esmc-walls", default="exclude", choices=("exclude", "mirror"),
+                    help="--esmc: partners beyond a wall (run_couette esmc_walls)")
     ap.add_argument("--dt", type=float, default=None,
                     help="--esmc: time step (default: the case's dsmc.dt)")
     ap.add_argument("--out", type=Path, default=None)
@@ -198,10 +200,12 @@ def esmc(a, case, t_av: float, out: Path) -> None:
                                 n_particles=int(d["n_particles"]),
                                 dt=float(d["dt"]) if a.dt is None else a.dt,
                                 t_transient=float(d["t_transient"]), t_average=t_av, seed=seed,
-                                enskog="esmc", esmc_cell=a.esmc_cell, on_unsteady="return")
+                                enskog="esmc", esmc_cell=a.esmc_cell,
+                                esmc_walls=a.esmc_walls, on_unsteady="return")
             c = dict(_centre(r, a.centre_cells), **_esmc_extra(r))
             prof.append(np.array([r.fields[k] for k in PROFILE]))
             row = dict(enskog="esmc", seed=seed, t_average=t_av, esmc_cell=a.esmc_cell,
+                       esmc_walls=a.esmc_walls,
                        dt=r.params["dt"], steady=r.steady,
                        wall_time=time.perf_counter() - t0,
                        bound_violations=r.diagnostics["esmc_bound_violations"], **c)
@@ -225,7 +229,7 @@ def esmc(a, case, t_av: float, out: Path) -> None:
                                             for x in (mean[j, i], err[j, i])])
         print(f"wrote {pout}")
     with open(out, newline="") as f:
-        E = [{k: float(v) for k, v in r.items() if k not in ("enskog", "steady")}
+        E = [{k: float(v) for k, v in r.items() if k not in ("enskog", "steady", "esmc_walls")}
              for r in csv.DictReader(f)]
     base = ROOT / "docs" / "data" / "dsmc_couette_enskog.csv"
     B = _read(base)
