@@ -271,3 +271,25 @@ def test_lees_edwards_esmc_matches_the_shift_in_uniform_shear():
     ea = np.mean(a.errors["Pc_xy"]) / abs(np.mean(a.fields["Pc_xy"])) * abs(pa)
     eb = np.mean(b.errors["Pc_xy"]) / abs(np.mean(b.fields["Pc_xy"])) * abs(pb)
     assert abs(pb - pa) < 4.0 * math.hypot(ea, eb) + 0.005 * abs(pa), (pa, ea, pb, eb)
+
+
+def test_mechanical_equilibrium_between_walls():
+    """An elastic gas at rest between specular walls (phi = 0.1, no shear, no drag): with the
+    collisional transfer in the dynamics the *total* normal stress ``P_yy + P^c_yy`` is uniform
+    and equals the normal stress the particles exert on the walls (counted from their wall
+    hits), within 4 standard errors in every cell, while the kinetic ``P_yy`` alone is not
+    uniform (the excluded volume of the walls raises the density next to them)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        r = run_couette(1.0, math.inf, 0.1, 8.0, 8, walls="specular", wall_speed=0.0,
+                        initial_slope=0.0, T0_star=1.0, n_particles=3000, dt=0.05,
+                        t_transient=5.0, t_average=200.0, seed=3, enskog="esmc",
+                        on_unsteady="return")
+    F, E, w = r.fields, r.errors, r.wall
+    pw = 0.5 * (w["lower"]["normal_stress"] + w["upper"]["normal_stress"])
+    pw_e = 0.5 * math.hypot(w["lower"]["normal_stress_err"], w["upper"]["normal_stress_err"])
+    dev = np.abs(F["Ptot_yy"] - pw) / np.hypot(E["Ptot_yy"], pw_e)
+    assert np.all(dev < 4.0), (F["Ptot_yy"], pw)
+    kin = F["P_yy"]
+    assert min(kin[0], kin[-1]) > 1.05 * kin[1:-1].max()
+    assert np.all(F["Pc_yy"] > 0.2 * kin)
