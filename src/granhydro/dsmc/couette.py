@@ -143,8 +143,9 @@ _SIGMA = 1.0
 ENSKOG_MODES = {"shift": 1, "esmc": 2}
 #: components of the collisional (virial) stress, in the kernel's order
 COLL_COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")
-#: extra output fields with ``enskog=True``: collisional stress ``Pc_ab`` and total
-#: ``Ptot_ab = P_ab + Pc_ab`` (the ``P_ab`` of ``FIELDS`` are the kinetic stresses)
+#: extra output fields with ``enskog`` (``True``/``"shift"`` or ``"esmc"``): collisional stress
+#: ``Pc_ab`` and total ``Ptot_ab = P_ab + Pc_ab`` (the ``P_ab`` of ``FIELDS`` are the kinetic
+#: stresses)
 ENSKOG_FIELDS = tuple(f"Pc_{c}" for c in COLL_COMPONENTS) + ("Ptot_xx", "Ptot_yy", "Ptot_zz",
                                                               "Ptot_xy")
 
@@ -396,7 +397,7 @@ class CouetteDSMCResult:
     fields, errors : dict of ndarray (N,)
         ``FIELDS`` (reduced units; ``P/rho`` is in ``(gamma_dot sigma/2)^2``) and their block
         jackknife standard errors; also ``T_star`` (``tr P/(3 rho)``).  The ``P_ab`` are the
-        kinetic stresses.  With ``enskog=True`` also ``ENSKOG_FIELDS``: the collisional
+        kinetic stresses.  With ``enskog`` (shift or ESMC) also ``ENSKOG_FIELDS``: the collisional
         (virial) stress ``Pc_ab`` and the total ``Ptot_ab = P_ab + Pc_ab`` (docs/enskog.md
         §8); without it these keys are absent.
     blocks : ndarray, shape (n_blocks, 10, N)
