@@ -138,10 +138,14 @@ def centre_T_error(sub: np.ndarray, L: int, av: np.ndarray, yc: np.ndarray, n_re
     return (rel if math.isfinite(rel) else math.inf), int(nb), float(tau)
 _GAMMA = units.GAMMA_DOT_REDUCED
 _SIGMA = 1.0
+#: string values of ``run_couette(enskog=...)`` and their kernel modes (``False`` is 0, ``True``
+#: is 1 = ``"shift"``)
+ENSKOG_MODES = {"shift": 1, "esmc": 2}
 #: components of the collisional (virial) stress, in the kernel's order
 COLL_COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")
-#: extra output fields with ``enskog=True``: collisional stress ``Pc_ab`` and total
-#: ``Ptot_ab = P_ab + Pc_ab`` (the ``P_ab`` of ``FIELDS`` are the kinetic stresses)
+#: extra output fields with ``enskog`` (``True``/``"shift"`` or ``"esmc"``): collisional stress
+#: ``Pc_ab`` and total ``Ptot_ab = P_ab + Pc_ab`` (the ``P_ab`` of ``FIELDS`` are the kinetic
+#: stresses)
 ENSKOG_FIELDS = tuple(f"Pc_{c}" for c in COLL_COMPONENTS) + ("Ptot_xx", "Ptot_yy", "Ptot_zz",
                                                               "Ptot_xy")
 
@@ -393,7 +397,7 @@ class CouetteDSMCResult:
     fields, errors : dict of ndarray (N,)
         ``FIELDS`` (reduced units; ``P/rho`` is in ``(gamma_dot sigma/2)^2``) and their block
         jackknife standard errors; also ``T_star`` (``tr P/(3 rho)``).  The ``P_ab`` are the
-        kinetic stresses.  With ``enskog=True`` also ``ENSKOG_FIELDS``: the collisional
+        kinetic stresses.  With ``enskog`` (shift or ESMC) also ``ENSKOG_FIELDS``: the collisional
         (virial) stress ``Pc_ab`` and the total ``Ptot_ab = P_ab + Pc_ab`` (docs/enskog.md
         §8); without it these keys are absent.
     blocks : ndarray, shape (n_blocks, 10, N)
@@ -455,7 +459,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 wall_speed: float | None = None, initial_slope: float | None = None,
                 T0_star: float = 100.0, n_particles: int = 20000, dt: float = 0.02,
                 t_transient: float | None = None, t_average: float = 1000.0, seed: int = 0,
-                enskog: bool = False, enskog_u_time: float = 20.0,
+                enskog: bool | str = False, enskog_u_time: float = 20.0,
+                esmc_cell: float = 0.25, esmc_walls: str = "exclude",
                 on_unsteady: str = "raise", progress: bool = False,
                 initial_profile: InitialProfile | dict | None = None,
                 target_error: float | None = None, t_average_max: float | None = None,
@@ -493,17 +498,33 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         (``initial_profile`` given).
     seed : int
         Seed of the PCG64 generator driving the run (reproducible).
-    enskog : bool
-        Dilute-Enskog collisions (docs/enskog.md §8): the partner
+    enskog : {False, True, "shift", "esmc"}
+        ``True`` or ``"shift"``: dilute-Enskog collisions with the mean-velocity shift
+        (docs/enskog.md §8.1): the partner
         of particle ``i`` stands for a particle at ``y_i + sigma k``, its velocity is taken
         about the mean there, ``g = c_i - c_j - [u(y_i + sigma k_y) - u(y_j)] e_x`` (``u``: the
         running-average cell-mean profile, interpolated linearly), and the collisional
         (virial) stress is accumulated per cell; the momentum exchange stays local, so the
         collisional transfer in space is not modelled.  ``sigma = 1`` (the unit; ``n = 6 phi/pi``,
-        ``g0 = 1``).  ``False`` (default) is the Boltzmann DSMC, bit-for-bit unchanged.
+        ``g0 = 1``).  ``"esmc"``: the Enskog simulation Monte Carlo of Montanero & Santos
+        (docs/enskog.md §8.3, :func:`granhydro.dsmc.couette_kernels.collide_esmc`): the
+        partner is drawn from the collision cell (width ``esmc_cell``) containing
+        ``y_i + sigma k_y``, with the actual velocities, none beyond a wall, so momentum and
+        energy are exchanged across ``sigma`` (collisional transfer) and the partner sees the
+        density and temperature there; ``g0 = 1``.  Both Enskog modes add the collisional
+        stress ``Pc_ab`` and ``Ptot_ab`` (``ENSKOG_FIELDS``).  ``False`` (default) is the
+        Boltzmann DSMC, bit-for-bit unchanged.
     enskog_u_time : float
         Relaxation time (``1/gamma_dot``) of the running average of the cell-mean velocity
         profile used by the shift (> 0, at least ``dt``).
+    esmc_cell : float
+        Width of the ESMC collision cells in ``sigma``, in (0, 1] (``enskog = "esmc"``; the
+        cells are ``ceil(H/esmc_cell)`` equal slabs, independent of the ``n_cells`` sampling
+        cells).
+    esmc_walls : {"exclude", "mirror"}
+        ESMC at the walls: ``"exclude"`` (default) no partner beyond a wall (the excluded volume);
+        ``"mirror"`` (diagnostic, specular walls only) the mirror image of the gas beyond the
+        wall is the partner, so the walls add no excluded volume (docs/enskog.md §8.3).
     on_unsteady : {"raise", "return"}
         What to do if the averaging window shows a trend.
     progress : bool
@@ -581,11 +602,23 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                              "target_error")
     if on_unsteady not in ("raise", "return"):
         raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
-    if not isinstance(enskog, (bool, np.bool_)):
-        raise ParameterError(f"enskog must be true or false, got {enskog!r}")
-    enskog = bool(enskog)
+    if isinstance(enskog, (bool, np.bool_)):
+        enskog = bool(enskog)
+        mode = int(enskog)
+    elif isinstance(enskog, str) and enskog in ENSKOG_MODES:
+        mode = ENSKOG_MODES[enskog]
+        enskog = True if enskog == "shift" else enskog
+    else:
+        raise ParameterError(f"enskog must be one of False, True, 'shift' (= True) or 'esmc', "
+                             f"got {enskog!r}")
+    esmc_cell = check_range("esmc_cell", esmc_cell, 0.0, 1.0, hi_open=False)
+    if esmc_walls not in ("exclude", "mirror"):
+        raise ParameterError(f"esmc_walls must be 'exclude' or 'mirror', got {esmc_walls!r}")
+    if esmc_walls == "mirror" and (mode != 2 or walls != "specular"):
+        raise ParameterError("esmc_walls = 'mirror' needs enskog = 'esmc' and specular walls, "
+                             f"got enskog = {enskog!r}, walls = {walls!r}")
     enskog_u_time = check_range("enskog_u_time", enskog_u_time, 0.0, None)
-    if enskog and enskog_u_time < dt:
+    if mode == 1 and enskog_u_time < dt:
         raise ParameterError(f"enskog_u_time = {enskog_u_time:g} must be at least dt = {dt:g}")
     uw = 0.5 * _GAMMA * H if wall_speed is None else float(wall_speed)
     slope = _GAMMA if initial_slope is None else float(initial_slope)
@@ -623,7 +656,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     sub = np.zeros((n_sub, n_cells, N_ACC))
     wall_acc = np.zeros((2, N_WALL))
     wall_sub = np.zeros((n_sub, 2, N_WALL))
-    counts = np.zeros(3, dtype=np.int64)
+    counts = np.zeros(4, dtype=np.int64)
     args = (h, H, n_cells, _GAMMA, inv_tau, pair_factor, e, kind, -uw, uw, Tw, chi, rng)
     # Enskog shift: running average of the cell-mean c_x (start: the initial profile)
     prof_A = np.zeros((n_cells, 2))
@@ -633,7 +666,9 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     lam = min(1.0, dt / enskog_u_time)
     pc_sub = np.zeros((n_sub if enskog else 1, n_cells if enskog else 1, N_COLL))
     pc_tr = np.zeros((1, N_COLL))
-    ens = (enskog, _SIGMA, lam, prof_A, prof_U)
+    ens = (mode, _SIGMA, lam, prof_A, prof_U)
+    n_fine = int(math.ceil(H / (esmc_cell * _SIGMA) - 1e-9)) if mode == 2 else 1
+    mirror = esmc_walls == "mirror"
     bar = _progress(n_tr + n_av, progress, f"DSMC Couette e={e:g} St={St:g} {walls}")
     t0 = time.perf_counter()
     done = 0
@@ -642,7 +677,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     while done < n_tr:
         m = min(2000, n_tr - done)
         run_steps(y, v, m, *args, wall_tr, dummy, False, series[done:done + m], counts, *ens,
-                  pc_tr)
+                  pc_tr, n_fine, None, mirror)
         done += m
         if bar is not None:
             bar.update(m)
@@ -650,7 +685,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     for b in range(n_sub):
         wa = np.zeros((2, N_WALL))
         run_steps(y, v, L, *args, wa, sub[b], True, series[done:done + L], counts, *ens,
-                  pc_sub[b] if enskog else pc_tr)
+                  pc_sub[b] if enskog else pc_tr, n_fine, None, mirror)
         wall_sub[b] = wa
         wall_acc += wa
         done += L
@@ -685,7 +720,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 wa = np.zeros((2, N_WALL))
                 pb = np.zeros((n_cells, N_COLL)) if enskog else pc_tr
                 run_steps(y, v, L, *args, wa, sb, True, series[done:done + L], counts, *ens,
-                          pb)
+                          pb, n_fine, None, mirror)
                 subs.append(sb)
                 walls_l.append(wa)
                 if enskog:
@@ -788,8 +823,12 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     if target_error is not None:
         params["target_error"] = target_error
         params["t_average_max"] = t_average_max
-    if enskog:
+    if mode == 1:
         params["enskog_u_time"] = enskog_u_time
+    if mode == 2:
+        params["esmc_cell"] = esmc_cell
+        if mirror:
+            params["esmc_walls"] = esmc_walls
     diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
                 tau_int=float(tau * dt), n_collisions=int(counts[0]),
                 collisions_per_second=float(counts[0]) / max(wall_time, 1e-12),
@@ -799,6 +838,9 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 mean_T_star=float(val[i_wT] / u2), mean_T_star_err=float(err[i_wT] / u2),
                 mass_per_area=mass, mass_per_area_exact=n * H,
                 mean_velocity_initial=p0.tolist(), mean_velocity_final=(v.sum(axis=0) / N).tolist())
+    if mode == 2:
+        diag["esmc_cells"] = n_fine
+        diag["esmc_bound_violations"] = int(counts[3])
     if target_error is not None:
         diag["chunks"] = chunks
         diag["target_met"] = bool(chunks[-1]["standard_error"] <= target_error
@@ -815,7 +857,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
             errors_d[name] = err[off + j * n_cells: off + (j + 1) * n_cells]
         extra = dict(blocks_collisional=np.array(
             [obs(b)[off: off + N_COLL * n_cells].reshape(N_COLL, n_cells) for b in bm]),
-            profile_u=prof_U.copy())
+            profile_u=prof_U.copy() if mode == 1 else np.zeros(0))
     res = CouetteDSMCResult(params=params, y=yc, fields=fields_d, errors=errors_d, blocks=blocks,
                             block_t=block_t, wall=wall, steady=steady, diagnostics=diag,
                             t=np.arange(1, n_tr + n_av + 1) * dt, T_series=series[:, 0] / u2,
@@ -1023,7 +1065,8 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     entry is the relative standard error of the channel temperature.  The standard errors of
     the final average are stored as ``errors/<field>`` (shape (N,)); attributes ``method =
     "dsmc"``, ``dsmc`` (JSON diagnostics and wall fluxes).  ``model.enskog = true`` runs the
-    Enskog-shift collisions (:func:`run_couette` ``enskog``) and adds the groups
+    Enskog-shift collisions (:func:`run_couette` ``enskog``), ``model.enskog = "esmc"`` the
+    Enskog simulation Monte Carlo (``enskog="esmc"``); both add the groups
     ``collisional_stress/<name>`` and ``collisional_stress_errors/<name>`` for the names of
     ``ENSKOG_FIELDS`` (``Pc_ab`` and ``Ptot_ab``; the stored ``P_ab`` fields are kinetic).
 
@@ -1070,8 +1113,10 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     from ..resources import check_particles
 
     check_particles(kw["n_particles"], "dsmc.n_particles")
+    ens = (case.raw.get("model") or {}).get("enskog")
+    ens = "esmc" if ens == "esmc" and model.enskog else bool(model.enskog)
     res = run_replicas(model.e, model.St, model.phi, model.H, model.N, on_unsteady="return",
-                       progress=bool(progress), enskog=bool(model.enskog),
+                       progress=bool(progress), enskog=ens,
                        replicas=int(d.get("replicas") or 1), **kw)
     parameters = dict(case.parameters(), model=model.as_dict(), dsmc=case.dsmc)
     w = RunWriter(out, parameters, FIELDS, res.y)
