@@ -55,7 +55,7 @@ def test_imex_relaxation_is_the_steady_newton_solution():
 
 @pytest.mark.parametrize("level, phi, e, St, g0", [
     ("G14", 0.05, 0.9, 10.0, 1.0),
-    ("G13", 0.03, 0.8, 20.0, 1.3),
+    pytest.param("G13", 0.03, 0.8, 20.0, 1.3, marks=pytest.mark.slow),  # its own compile, 15 s
     ("G10", 0.05, 0.9, 10.0, 1.2),
 ])
 def test_imex_lees_edwards_cell_relaxes_to_the_homogeneous_enskog_state(level, phi, e, St, g0):
