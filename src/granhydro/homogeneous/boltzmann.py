@@ -2,7 +2,8 @@
 
 The solver behind :func:`granhydro.homogeneous.steady_shear` without the Enskog terms
 (:mod:`.shear` is the public face that also dispatches to :mod:`.enskog` and to the levels
-with their own solvers; :mod:`.enskog` starts from the state computed here).  Physics: Saha & Alam, eq. (14) (steady stress balance of uniform shear) with the kurtosis
+with their own solvers; :mod:`.enskog` starts from the state computed here).  Physics:
+Saha & Alam, eq. (14) (steady stress balance of uniform shear) with the kurtosis
 balance (11) and the reduced rheology (15); the equations of every level come from its
 generated homogeneous kernel (:mod:`._core`).  Closed form (G13/linear) and the scaled
 formulation: docs/homogeneous.md.
@@ -280,8 +281,13 @@ def steady_shear_boltzmann(e: float, St: float, phi: float, *, model: str = "G14
     """The Boltzmann-level (no Enskog terms) uniform-shear state of a level with a generated
     homogeneous kernel: :func:`granhydro.homogeneous.steady_shear` with ``enskog=False``
     (validation, the ignited fast path, the fold and the unstable branch)."""
-    e = check_e(e)
-    St = check_St(St)
+    return _boltzmann_state(check_e(e), check_St(St), phi, model, sources, g0, branch)
+
+
+def _boltzmann_state(e: float, St: float, phi: float, model: str, sources: str,
+                     g0: float | None, branch: str) -> ShearState:
+    """:func:`steady_shear_boltzmann` for an ``e`` and ``St`` already validated (the public
+    face checks them before it dispatches; this is on every state's path)."""
     phi = check_phi(phi)
     level, second = level_tag(model, sources)
     g0 = 1.0 if g0 is None else check_range("g0", g0, 0.0)

@@ -16,7 +16,7 @@ from .. import units
 from ..errors import NoSteadyStateError, ParameterError, check_range
 from ..kinetics.enskog_sources import enskog_order
 from ._core import _residual, _workspace
-from .boltzmann import _GAMMA, _NU0_FACTOR, _SHEAR_UNIT, ShearState, steady_shear_boltzmann
+from .boltzmann import _GAMMA, _NU0_FACTOR, _SHEAR_UNIT, ShearState, _boltzmann_state
 from .enskog import _Model, steady_shear_enskog
 from .params import check_e, check_heating, check_phi, check_St, level_spec, level_tag
 
@@ -60,13 +60,20 @@ def _enskog_name(enskog) -> str:
     return enskog
 
 
+_GENERATED: set[str] = set()   # levels with a generated homogeneous kernel (seen valid)
+
+
 def _own_solver(model: str, sources: str, enskog: str):
     """The ``LevelSpec.homogeneous_solver`` of a level without a generated homogeneous
     kernel (empty ``homogeneous_fields``), else None."""
+    # on every state's path: the registry lookup costs ~1 us
+    if isinstance(model, str) and model in _GENERATED:
+        return None
     from ..levels import get_level
 
     spec = get_level(model)
     if spec.homogeneous_fields:
+        _GENERATED.add(model)
         return None
     spec.check_sources(sources)
     if enskog != "off":
@@ -131,8 +138,7 @@ def steady_shear(e: float, St: float, phi: float, *, model: str = "G14", sources
     if enskog == "off":
         own = _own_solver(model, sources, enskog)
         if own is None:  # validates phi (dilute warning), the level and g0 itself
-            return steady_shear_boltzmann(e, St, phi, model=model, sources=sources, g0=g0,
-                                          branch=branch)
+            return _boltzmann_state(e, St, phi, model, sources, g0, branch)
         # a level with its own uniform-shear solver (A10, A14)
         return own(e, St, check_phi(phi), level=model, g0=1.0 if g0 is None else g0,
                    branch=branch)
