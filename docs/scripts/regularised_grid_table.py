@@ -1,6 +1,7 @@
 """Add R14's entries to the finest-stable-grid table and re-key the G13/G14 entries.
 
-    PYTHONPATH=src python docs/scripts/regularised_grid_table.py [--r14]
+    PYTHONPATH=src python docs/scripts/regularised_grid_table.py [--r14] [--bisect A14]
+        [--only R14/second/mc]
 
 R14 changed two sources the table keys hash (couette/kernels.py: the regularised rates of
 R14, behind a branch not taken by other levels; stability/dispersion.py: R14's diffusion
@@ -32,7 +33,16 @@ SAMPLES = [("G14", "second", "mc", 5, 2), ("G14", "linear", "central", 2, 4),
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--r14", action="store_true", help="also bisect R14's entries")
+    ap.add_argument("--bisect", nargs="+", default=[], metavar="LEVEL",
+                    help="bisect these levels' entries (e.g. A14; --r14 = --bisect R14)")
+    ap.add_argument("--only", default=None, metavar="LEVEL/SOURCES/SCHEME",
+                    help="bisect only this entry (e.g. R14/second/mc, the default of an R14 "
+                         "case) and keep the others as they are")
     args = ap.parse_args()
+    redo = set(args.bisect) | ({"R14"} if args.r14 else set())
+    only = None if args.only is None else tuple(args.only.split("/"))
+    if only is not None:
+        redo = {only[0]}
     E, X = np.array(T.E_GRID), np.array(T.INV_ST_GRID)
     for lev, src, sch, i, j in SAMPLES:
         v = T._compute(lev, src, sch, E[i], X[j])
@@ -40,11 +50,18 @@ def main() -> None:
         if not (v == ref or (math.isnan(v) and math.isnan(ref))):
             raise SystemExit(f"{lev}/{src}/{sch} at e={E[i]}, 1/St={X[j]}: {v} != {ref}")
     Em, Xm = 0.5 * (E[1:] + E[:-1]), 0.5 * (X[1:] + X[:-1])
+    # entries kept under the new keys: the sampled levels (checked bit for bit above) and the
+    # entries of any other level whose stored key is still current; the rest are dropped
+    # (stale) or recomputed now
+    sampled = {lev for lev, *_ in SAMPLES}
+    current = {lev for lev in {k[0] for k in old.TABLE}
+               if old.KEYS.get(lev) == T.table_key(lev)}
     rows = {k: tuple(np.array(a, dtype=float) for a in v) for k, v in old.TABLE.items()
-            if k[0] != "R14" or args.r14}
+            if (k[0] in sampled or k[0] in current)
+            and not (k[0] in redo and (only is None or k == only))}
     t0 = time.time()
     for key in T._entries():
-        if key[0] != "R14" or not args.r14:
+        if key[0] not in redo or (only is not None and key != only):
             continue
         nodes = np.array([[T._compute(*key, e, x) for x in X] for e in E])
         emid = T._edge_errors(nodes, np.array([[T._compute(*key, e, x) for x in X]
