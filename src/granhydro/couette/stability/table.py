@@ -161,6 +161,11 @@ def lookup(level: str, sources: str, e: float, St: float, scheme: str,
     i = min(int(np.searchsorted(E, e, side="right")) - 1, len(E) - 2)
     j = min(int(np.searchsorted(X, x, side="right")) - 1, len(X) - 2)
     corners = (nodes[i][j], nodes[i + 1][j], nodes[i][j + 1], nodes[i + 1][j + 1])
+    if all(c == 0.0 for c in corners):
+        # no restriction at the four nodes and at the four edge midpoints (their stored
+        # error is 0 only then): the bisection finds none either (finest_stable_grid = 0)
+        edges = (emid[i][j], emid[i][j + 1], xmid[i][j], xmid[i + 1][j])
+        return (0.0, 0.0) if all(v == 0.0 for v in edges) else None
     if not all(math.isfinite(c) and c > 0.0 for c in corners):
         return None
     a = (e - E[i]) / (E[i + 1] - E[i])
@@ -200,14 +205,17 @@ def _compute(level, sources, scheme, e, x) -> float:
 
 def _edge_errors(nodes: np.ndarray, mids: np.ndarray, axis: int) -> np.ndarray:
     """Relative error of interpolating (linearly in log) the edge midpoints ``mids`` from
-    the two nodes of their edge along ``axis``; NaN where a value is missing."""
+    the two nodes of their edge along ``axis``; NaN where a value is missing or cannot be
+    interpolated, 0 where the two nodes and the midpoint are all 0 (no restriction at all:
+    a well-posed level such as R14 at moderate inelasticity)."""
     lo = np.take(nodes, range(nodes.shape[axis] - 1), axis=axis)
     hi = np.take(nodes, range(1, nodes.shape[axis]), axis=axis)
     with np.errstate(invalid="ignore", divide="ignore"):
         est = np.sqrt(lo * hi)          # the log-linear interpolation at the midpoint
         err = np.abs(est / mids - 1.0)
     ok = np.isfinite(err) & (lo > 0) & (hi > 0) & (mids > 0)
-    return np.where(ok, err, np.nan)
+    free = (lo == 0.0) & (hi == 0.0) & (mids == 0.0)
+    return np.where(ok, err, np.where(free, 0.0, np.nan))
 
 
 def generate(path: Path = TABLE_FILE, verbose: bool = True) -> None:
