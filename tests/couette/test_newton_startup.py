@@ -23,22 +23,32 @@ def test_table_is_current():
     print("levels without table entries:", sorted({k[0] for k in T.missing_entries()}))
 
 
-@pytest.mark.parametrize("level,sources,scheme,e,St", [
-    ("G14", "second", "mc", 0.9, 10.0),          # the main case's (a node of the table)
-    ("G14", "second", "mc", 0.77, 13.0),         # inside cells
-    ("G13", "linear", "central", 0.62, math.inf),
-    ("G14", "linear", "none", 0.93, 30.0),
-    ("G13", "second", "minmod", 0.96, 8.5),
+@pytest.mark.parametrize("level,sources,scheme,e,St,tight", [
+    ("G14", "second", "mc", 0.9, 10.0, 0.1),          # the main case's (a node of the table)
+    ("G14", "second", "mc", 0.77, 13.0, 0.1),         # inside cells
+    ("G13", "linear", "central", 0.62, math.inf, 0.1),
+    ("G14", "linear", "none", 0.93, 30.0, 0.1),
+    ("G13", "second", "minmod", 0.96, 8.5, 0.1),
+    # R14 is restricted only when very inelastic, where its limit changes fast across a
+    # cell: the bound is wide there (30 %), which only makes check_grid bisect sooner
+    ("R14", "second", "mc", 0.55, 80.0, 0.5),
 ])
-def test_table_bound_holds_against_the_bisection(level, sources, scheme, e, St):
+def test_table_bound_holds_against_the_bisection(level, sources, scheme, e, St, tight):
     """Interpolated table value and error bound against the bisection at points between
     the table's nodes: the bisection lies within the bound (so a grid the table accepts
-    the bisection accepts too), and the bound is tight (a few per cent at most)."""
+    the bisection accepts too), and the bound is tight (a few per cent for G13/G14)."""
     d_tab, margin = T.lookup(level, sources, e, St, scheme)
     d_bis = finest_stable_grid(level, sources, e, St, 0.01, scheme)
     print(level, sources, scheme, e, St, "table", d_tab, "+-", margin, "bisection", d_bis)
     assert abs(d_bis / d_tab - 1) <= margin + 3e-3   # 3e-3: the bisection's own precision
-    assert margin < 0.1
+    assert margin < tight
+
+
+def test_unrestricted_table_cell_answers_as_the_bisection():
+    """Inside a table cell where R14 has no finest grid at the nodes and edge midpoints, the
+    table answers "no restriction" (0, 0), and so does the bisection at that point."""
+    assert T.lookup("R14", "second", 0.93, 15.0, "mc") == (0.0, 0.0)
+    assert finest_stable_grid("R14", "second", 0.93, 15.0, 0.01, "mc") == 0.0
 
 
 def test_check_grid_verdicts_equal_the_bisection():
