@@ -4,7 +4,7 @@
 
 For every stored Boltzmann-level DSMC state of uniform shear (docs/data/dsmc_homogeneous_shear.csv,
 docs/data/aniso_dsmc_shear.csv: 4000 particles, t_average = 2000/gamma_dot, steady states only)
-and accuracy 0.02 and 0.05, :func:`granhydro.homogeneous.auto.steady_shear_auto` without the
+and accuracy 0.02 and 0.05, :func:`granhydro.auto_shear.steady_shear_auto` without the
 DSMC escalation (``dsmc=False``): the chosen level, its estimate, and its true error, the
 largest relative deviation of T*, mu*, N1 from the DSMC; a state where no pair of levels
 agrees would escalate to the DSMC (its estimate is then the DSMC's own standard error).
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from granhydro.auto_level import relative_difference
 from granhydro.errors import GranhydroError
-from granhydro.homogeneous.auto import QUANTITIES, steady_shear_auto
+from granhydro.auto_shear import QUANTITIES, steady_shear_auto
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 SOURCES = ("dsmc_homogeneous_shear.csv", "aniso_dsmc_shear.csv")

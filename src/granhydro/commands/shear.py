@@ -189,10 +189,10 @@ def _run_dsmc(args: argparse.Namespace) -> int:
 
 
 def _run_auto(args: argparse.Namespace) -> int:
-    """``--model auto``: :func:`granhydro.homogeneous.auto.steady_shear_auto`."""
+    """``--model auto``: :func:`granhydro.auto_shear.steady_shear_auto`."""
     from ..auto_level import DEFAULT_ACCURACY, describe
     from ..errors import ParameterError
-    from ..homogeneous.auto import steady_shear_auto
+    from ..auto_shear import steady_shear_auto
 
     for flag, bad in (("--critical", args.critical), ("--cooling", args.cooling),
                       ("--branch unstable", args.branch != "ignited"),

@@ -1,5 +1,8 @@
 """Uniform shear with the level chosen by accuracy (``granhydro shear --model auto``).
 
+Orchestration beside :mod:`granhydro.auto_level` (the user's face: it runs the homogeneous
+solvers and the DSMC, and changes neither).
+
 The homogeneous counterpart of :mod:`granhydro.auto_level` (docs/regularised.md §8): the
 moment levels of :func:`ladder` are solved in order and compared on T*, mu* and N1
 (:data:`QUANTITIES`).  The first pair of consecutive levels that agree within ``accuracy``
@@ -27,8 +30,8 @@ import math
 import warnings
 from typing import Any
 
-from ..auto_level import DEFAULT_ACCURACY, DSMC, MIN_BLOCKS, ModelError, check_accuracy, climb
-from ..errors import ParameterError
+from .auto_level import DEFAULT_ACCURACY, DSMC, MIN_BLOCKS, ModelError, check_accuracy, climb
+from .errors import ParameterError
 
 #: the moment levels tried, in order (without the Enskog terms): two different closures
 LADDER = ("G14", "A14")
@@ -41,7 +44,7 @@ DSMC_T_AVERAGE = 1000.0
 
 def ladder(enskog: bool) -> tuple[str, ...]:
     """The levels tried: :data:`LADDER`, less the levels without Enskog terms if ``enskog``."""
-    from ..levels import get_level
+    from .levels import get_level
 
     if not enskog:
         return LADDER
@@ -113,9 +116,9 @@ def steady_shear_auto(e: float, St: float, phi: float, *, accuracy: float = DEFA
     GranhydroError
         No pair of levels agrees and ``dsmc`` is false.
     """
-    from ..errors import CaseFileError
-    from ..levels import get_level
-    from .shear import steady_shear
+    from .errors import CaseFileError
+    from .homogeneous import steady_shear
+    from .levels import get_level
 
     try:
         accuracy = check_accuracy(accuracy, "accuracy")
@@ -135,7 +138,7 @@ def steady_shear_auto(e: float, St: float, phi: float, *, accuracy: float = DEFA
         return _values(st)
 
     def run_dsmc(best: dict | None):
-        from ..dsmc import run_homogeneous_shear
+        from .dsmc import run_homogeneous_shear
 
         T0 = best["T_star"] if best and math.isfinite(best["T_star"]) else None
         t_avg = float(dsmc_t_average)

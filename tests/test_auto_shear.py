@@ -1,4 +1,4 @@
-"""Uniform shear with the level chosen by accuracy (granhydro.homogeneous.auto)."""
+"""Uniform shear with the level chosen by accuracy (granhydro.auto_shear)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from granhydro.cli import main
 from granhydro.errors import ParameterError
 from granhydro.homogeneous import steady_shear
-from granhydro.homogeneous.auto import LADDER, ladder, steady_shear_auto
+from granhydro.auto_shear import LADDER, ladder, steady_shear_auto
 
 Q = ("T_star", "mu_star", "N1")
 
