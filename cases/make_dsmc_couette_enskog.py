@@ -53,6 +53,16 @@ KEYS = ("T_star", "mu_star", "N1", "N2", "mu_star_total", "N1_total", "N2_total"
 PROFILE = ("rho", "u_x", "T_star", "P_xy", "P_yy", "Pc_xy", "Pc_yy")
 
 
+def _write_rows(out: Path, rows: list[dict]) -> None:
+    """One CSV row per run (the keys of the first row are the columns)."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    print(f"wrote {out}")
+
+
 def _centre(r, n_c: int) -> dict[str, float]:
     F = r.fields
     n = r.y.size
@@ -151,12 +161,7 @@ def main(argv=None) -> None:
             rows.append(row)
             print(f"enskog={ens!s:5} seed={seed}: " + ", ".join(f"{k}={c[k]:.5g}" for k in KEYS)
                   + f"  ({row['wall_time']:.0f} s, steady={r.steady})", flush=True)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with open(out, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    print(f"wrote {out}")
+    _write_rows(out, rows)
     pout = out.with_name(out.stem + "_profiles.csv")
     with open(pout, "w", newline="") as f:
         w = csv.writer(f)
@@ -212,12 +217,7 @@ def esmc(a, case, t_av: float, out: Path) -> None:
             rows.append(row)
             print(f"esmc seed={seed}: " + ", ".join(f"{k}={c[k]:.5g}" for k in ESMC_KEYS)
                   + f"  ({row['wall_time']:.0f} s, steady={r.steady})", flush=True)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with open(out, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-        print(f"wrote {out}")
+        _write_rows(out, rows)
         pout = out.with_name(out.stem + "_profiles.csv")
         A = np.array(prof)
         mean, err = A.mean(0), A.std(0, ddof=1) / math.sqrt(A.shape[0])
