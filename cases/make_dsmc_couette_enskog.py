@@ -53,6 +53,20 @@ KEYS = ("T_star", "mu_star", "N1", "N2", "mu_star_total", "N1_total", "N2_total"
 PROFILE = ("rho", "u_x", "T_star", "P_xy", "P_yy", "Pc_xy", "Pc_yy")
 
 
+def _run(case, t_av: float, seed: int, dt: float | None = None, **kw):
+    """One DSMC run of the case's physics and [dsmc] settings (``dt`` overrides its step);
+    a trend in the averaging window is reported in the row, not raised."""
+    m, d = case.model, dict(case.dsmc)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return run_couette(m.e, m.St, m.phi, m.H, m.N, walls=m.walls, chi=m.chi,
+                           T_w_star=m.T_w_star, T0_star=case.T_star,
+                           n_particles=int(d["n_particles"]),
+                           dt=float(d["dt"]) if dt is None else dt,
+                           t_transient=float(d["t_transient"]), t_average=t_av, seed=seed,
+                           on_unsteady="return", **kw)
+
+
 def _write_rows(out: Path, rows: list[dict]) -> None:
     """One CSV row per run (the keys of the first row are the columns)."""
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -127,7 +141,6 @@ def main(argv=None) -> None:
     if a.seeds < (1 if a.esmc else 2):
         ap.error("--seeds must be at least 2 (the standard errors come from the seed scatter)")
     case = load_case(CASE)
-    m = case.model
     d = dict(case.dsmc)
     t_av = a.t_average / (10 if a.quick else 1)
     out = a.out or (Path("/tmp/dsmc_couette_enskog.csv") if a.quick
@@ -147,13 +160,7 @@ def main(argv=None) -> None:
         for s in range(a.seeds):
             seed = int(d["seed"]) + 1000 * s
             t0 = time.perf_counter()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                r = run_couette(m.e, m.St, m.phi, m.H, m.N, walls=m.walls, chi=m.chi,
-                                T_w_star=m.T_w_star, T0_star=case.T_star,
-                                n_particles=int(d["n_particles"]), dt=float(d["dt"]),
-                                t_transient=float(d["t_transient"]), t_average=t_av, seed=seed,
-                                enskog=ens, on_unsteady="return")
+            r = _run(case, t_av, seed, enskog=ens)
             c = _centre(r, a.centre_cells)
             prof[ens].append(np.array([r.fields.get(k, np.zeros_like(r.y)) for k in PROFILE]))
             row = dict(enskog=ens, seed=seed, t_average=t_av, steady=r.steady,
@@ -191,22 +198,14 @@ def _esmc_extra(r) -> dict[str, float]:
 
 def esmc(a, case, t_av: float, out: Path) -> None:
     """``--esmc``: the ESMC runs of the main case (seeds as the other runs) and the table."""
-    m = case.model
     d = dict(case.dsmc)
     if not a.reuse:
         rows, prof = [], []
         for s in range(a.seeds):
             seed = int(d["seed"]) + 1000 * s
             t0 = time.perf_counter()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                r = run_couette(m.e, m.St, m.phi, m.H, m.N, walls=m.walls, chi=m.chi,
-                                T_w_star=m.T_w_star, T0_star=case.T_star,
-                                n_particles=int(d["n_particles"]),
-                                dt=float(d["dt"]) if a.dt is None else a.dt,
-                                t_transient=float(d["t_transient"]), t_average=t_av, seed=seed,
-                                enskog="esmc", esmc_cell=a.esmc_cell,
-                                esmc_walls=a.esmc_walls, on_unsteady="return")
+            r = _run(case, t_av, seed, dt=a.dt, enskog="esmc", esmc_cell=a.esmc_cell,
+                     esmc_walls=a.esmc_walls)
             c = dict(_centre(r, a.centre_cells), **_esmc_extra(r))
             prof.append(np.array([r.fields[k] for k in PROFILE]))
             row = dict(enskog="esmc", seed=seed, t_average=t_av, esmc_cell=a.esmc_cell,

@@ -67,7 +67,7 @@ def test_steady_couette_converges_at_second_order():
            for a, b in zip(Ns[:-1], Ns[1:])]
     rate = math.log2(err[0] / err[1])
     print(f"A14 main case, grid differences {err[0]:.3g}, {err[1]:.3g}: observed order {rate:.2f}")
-    assert 1.8 < rate < 2.6, (err, rate)
+    assert abs(rate - 2.2) < 0.4, (err, rate)   # second order: observed rate in (1.8, 2.6)
 
 
 def test_maxwell_walls_conserve_mass_and_momentum():

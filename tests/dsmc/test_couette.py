@@ -509,7 +509,9 @@ def test_target_error_stops_at_the_inverse_square_root_time():
     assert b.diagnostics["chunks"][-1]["standard_error"] == pytest.approx(e1, rel=1e-12)
     assert b.diagnostics["chunks"][0]["standard_error"] == pytest.approx(e0, rel=1e-12)
     assert 2.0 * t0 <= t1 <= 2 * 1.1 * 4 * t0
-    assert 1 / 1.6 < (e1 * math.sqrt(t1)) / (e0 * math.sqrt(t0)) < 1.6
+    # the standard error falls as t^-1/2: e sqrt(t) is the same within a factor 1.6
+    law = (e1 * math.sqrt(t1)) / (e0 * math.sqrt(t0))
+    assert abs(math.log(law)) < math.log(1.6), law
     assert b.diagnostics["mass_per_area"] == pytest.approx(N_DENS * 4 * LAM, rel=1e-12)
     assert b.T_series.size == round((b.params["t_transient"] + t1) / 0.1)
 
