@@ -103,7 +103,28 @@ def main() -> int:
     c = best_of(uncached, repeat=3)
     print(f"critical_stokes(0.9), G14/second, uncached (fold by continuation + Brent): "
           f"{c * 1e3:.1f} ms")
+    tag_call_overhead()
     return 0 if ok else 1
+
+
+def tag_call_overhead() -> None:
+    """What the level tag (granhydro.levels.tags) costs a call from Python: a trivial
+    compiled kernel called with an integer code and with G14's and A14's tags."""
+    from numba import njit
+
+    from granhydro.levels import get_level
+
+    @njit
+    def f(level, x):
+        return x + 1.0
+
+    args = (2, get_level("G14").tag, get_level("A14").tag)
+    for a in args:
+        f(a, 1.0)
+    t = [best_of(lambda a=a: f(a, 1.0), number=200000) for a in args]
+    print(f"Python call of a trivial kernel: integer {t[0] * 1e9:.0f} ns, G14 tag "
+          f"{t[1] * 1e9:.0f} ns, A14 tag {t[2] * 1e9:.0f} ns (the tag costs "
+          f"{(t[1] - t[0]) * 1e9:.0f} ns)")
 
 
 if __name__ == "__main__":
