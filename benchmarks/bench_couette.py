@@ -7,8 +7,9 @@ Prints timings and their ratios to the targets (a ratio <= 1 meets it):
 - RHS cost per cell and evaluation of each level (N = 200);
 - the steady pipeline of ``cases/couette_suspension.toml`` (G14, N = 200): whole pipeline,
   its parts (Jacobian, banded solve) and Newton iterations per grid level; target 0.15 s;
-- the steady pipeline's cost against N = 100 ... 3200 with the fitted log-log slope
-  (target <= 1.2) and the Newton iterations per level;
+- the steady pipeline's cost against N with the fitted log-log slope (target <= 1.2): G14
+  up to the grid where its steady solution stops converging (N = 400 here; refused beyond,
+  docs/stability.md §6), the well-posed R14 on N = 100 ... 3200;
 - IMEX time marching at the finest grid the grid check allows between walls (N = 90);
 - the commands as a user runs them, in fresh processes (numba cache warm):
   ``granhydro run cases/couette_suspension.toml`` with its plot (target 1.5 s) and with
@@ -92,19 +93,31 @@ def steady_pipeline(quick: bool) -> None:
     ts = _best(lambda: newton._step_banded(Jb, 0.0, sc, R, inv, np.zeros(len(inv))))
     print(f"  one Newton step at N={m.N}: Jacobian {tj * 1e3:.1f} ms (5 colours x {len(m.fields)} "
           f"fields x 2 evaluations), bordered banded solve {ts * 1e3:.1f} ms")
-    print("  cost against N (grid sequencing from the previous level; slope over 100..3200):")
-    Ns, ts_ = [], []
-    for N in (100, 200, 400) if quick else (100, 200, 400, 800, 1600, 3200):
-        mm = dataclasses.replace(m, N=N)
-        t0 = time.perf_counter()
-        r = steady_state(mm, T_star=case.T_star)
-        dt = time.perf_counter() - t0
-        Ns.append(N)
-        ts_.append(dt)
-        print(f"    N = {N:5d}: pipeline {dt:7.3f} s, residual {r.residual:.1e}", flush=True)
-    slope = np.polyfit(np.log(Ns), np.log(ts_), 1)[0]
-    print(f"  log-log slope of the pipeline's cost over N = {Ns[0]} .. {Ns[-1]}: {slope:.2f} "
-          f"(target 1.2: ratio {slope / 1.2:.2f})")
+    from granhydro.couette.refinement import NotGridConvergedError
+
+    # G14's steady solution stops converging from N = 800 on this case (standing waves of the
+    # ill-posed system, docs/stability.md §6: refused); the well-posed R14 carries the
+    # scaling up to 3200
+    for level in ("G14", "R14"):
+        ml = dataclasses.replace(m, level=level)
+        steady_state(dataclasses.replace(ml, N=100), T_star=case.T_star)   # load the kernels
+        print(f"  {level}: cost against N (grid sequencing from the previous level):")
+        Ns, ts_ = [], []
+        for N in (100, 200, 400) if quick else (100, 200, 400, 800, 1600, 3200):
+            mm = dataclasses.replace(ml, N=N)
+            t0 = time.perf_counter()
+            try:
+                r = steady_state(mm, T_star=case.T_star)
+            except NotGridConvergedError as exc:
+                print(f"    N = {N:5d}: refused ({str(exc).split(':')[0]})", flush=True)
+                break
+            dt = time.perf_counter() - t0
+            Ns.append(N)
+            ts_.append(dt)
+            print(f"    N = {N:5d}: pipeline {dt:7.3f} s, residual {r.residual:.1e}", flush=True)
+        slope = np.polyfit(np.log(Ns), np.log(ts_), 1)[0]
+        print(f"  {level}: log-log slope of the pipeline's cost over N = {Ns[0]} .. {Ns[-1]}: "
+              f"{slope:.2f} (target 1.2: ratio {slope / 1.2:.2f})")
 
 
 def time_marching() -> None:

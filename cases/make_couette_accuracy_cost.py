@@ -17,13 +17,15 @@ Errors are relative RMS errors of the temperature profile T*(y) (P_xy and N1 err
 the CSV too), measured two ways: against the DSMC reference profile of
 ``docs/data/dsmc_couette_<case>.csv`` (model + discretisation error; that profile's own
 statistical error is ~0.3 %), and against the same level's steady solution at N = 800 (the
-discretisation error alone; finer G13/G14 grids are near-resonant, docs/performance.md).
+discretisation error alone), or at the finest grid where the level's steady solution still
+converges under refinement (N = 400 for G13/G14 on the suspension case, whose N = 800
+solution the refinement check refuses: docs/stability.md §6).
 DSMC rows are measured against the reference DSMC run (their statistical error).
 
 Writes ``couette_accuracy_cost.{csv,png}`` (and prints the cheapest setting that reaches
 1, 5 and 10 % against DSMC per case) and ``cost_scaling.{csv,png}``: wall time of the
-steady pipeline (N = 100 ... 3200) and of IMEX time marching against N, with the fitted
-log-log slopes.
+steady pipeline against N (R14 on N = 100 ... 3200; G14 up to the grid where its steady
+solution stops converging) and of IMEX time marching, with the fitted log-log slopes.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ import numpy as np  # noqa: E402
 
 from granhydro.case import load_case  # noqa: E402
 from granhydro.couette.drivers import steady_state, time_march  # noqa: E402
+from granhydro.couette.refinement import NotGridConvergedError  # noqa: E402
 from granhydro.couette.stability import check_grid  # noqa: E402
 from granhydro.errors import GranhydroError  # noqa: E402
 from granhydro.levels import all_levels  # noqa: E402
@@ -96,10 +99,17 @@ def _moment_runs(case, y_ref, ref, quick: bool) -> list[dict]:
             print(f"  {spec.name}: no steady state on the coarsest grid, level skipped "
                   f"({exc})"[:200])
             continue
+        n_conv = N_CONVERGED
         try:
-            conv = steady_state(dataclasses.replace(base, N=N_CONVERGED), T_star=case.T_star)
+            try:
+                conv = steady_state(dataclasses.replace(base, N=n_conv), T_star=case.T_star)
+            except NotGridConvergedError:   # G13/G14: the finest grid that still converges
+                n_conv //= 2
+                print(f"  {spec.name}: not grid-converged at N = {N_CONVERGED}, reference "
+                      f"N = {n_conv}")
+                conv = steady_state(dataclasses.replace(base, N=n_conv), T_star=case.T_star)
         except GranhydroError as exc:
-            print(f"  {spec.name}: no steady solution at N = {N_CONVERGED} ({exc})"[:160])
+            print(f"  {spec.name}: no steady solution at N = {n_conv} ({exc})"[:160])
             conv = None
         for N in NS[:3] if quick else NS:
             m = dataclasses.replace(base, N=N)
@@ -131,16 +141,17 @@ def _moment_runs(case, y_ref, ref, quick: bool) -> list[dict]:
                 y = (np.arange(N) + 0.5) * m.dy - m.H / 2
                 prof = _profiles(s.state)
                 row = {"level": spec.name, "solver": solver, "N": N, "n_particles": "",
-                       "t_average": "", "wall_s": wall}
+                       "t_average": "", "wall_s": wall,
+                       "N_converged": n_conv if conv is not None else ""}
                 row.update({f"{k}_vs_dsmc": v for k, v in _errors(y, prof, y_ref, ref).items()})
                 if conv is not None:
-                    yc = (np.arange(N_CONVERGED) + 0.5) * m.H / N_CONVERGED - m.H / 2
+                    yc = (np.arange(n_conv) + 0.5) * m.H / n_conv - m.H / 2
                     pc = _profiles(conv.state)
                     row.update({f"{k}_vs_converged": v
                                 for k, v in _errors(y, prof, yc, pc).items()})
                 rows.append(row)
                 print(f"  {spec.name:4s} N={N:4d} {solver:6s} {wall:7.3f} s  T error vs DSMC "
-                      f"{row['err_T_vs_dsmc']:.2%}, vs N={N_CONVERGED} "
+                      f"{row['err_T_vs_dsmc']:.2%}, vs N={n_conv} "
                       f"{row.get('err_T_vs_converged', math.nan):.2%}", flush=True)
     return rows
 
@@ -216,31 +227,38 @@ def _describe(r: dict | None) -> str:
 def _scaling(case, out: Path, quick: bool) -> None:
     m = case.model
     rows = []
-    for N in SCALING_NS[:3] if quick else SCALING_NS:
-        mm = dataclasses.replace(m, N=N)
-        best = math.inf
-        for _ in range(1 if N >= 800 else 3):
-            t0 = time.perf_counter()
-            steady_state(mm, T_star=case.T_star)
-            best = min(best, time.perf_counter() - t0)
-        rows.append({"solver": "steady", "N": N, "wall_s": best})
-        print(f"  steady N={N:5d}: {best:.3f} s", flush=True)
+    for level in ("G14", "R14"):
+        ml = dataclasses.replace(m, level=level)
+        steady_state(dataclasses.replace(ml, N=100), T_star=case.T_star)   # load the kernels
+        for N in SCALING_NS[:3] if quick else SCALING_NS:
+            mm = dataclasses.replace(ml, N=N)
+            best = math.inf
+            try:
+                for _ in range(1 if N >= 800 else 3):
+                    t0 = time.perf_counter()
+                    steady_state(mm, T_star=case.T_star)
+                    best = min(best, time.perf_counter() - t0)
+            except NotGridConvergedError:
+                print(f"  steady {level} N={N:5d}: refused (not grid-converged)", flush=True)
+                break
+            rows.append({"solver": f"steady {level}", "N": N, "wall_s": best})
+            print(f"  steady {level} N={N:5d}: {best:.3f} s", flush=True)
     for N in (25, 50, 90):
         t0 = time.perf_counter()
         time_march(dataclasses.replace(m, N=N), t_end=5000.0, interval=5.0, tolerance=1e-8,
                    T_star=case.T_star, solver="imex")
-        rows.append({"solver": "imex", "N": N, "wall_s": time.perf_counter() - t0})
-        print(f"  imex   N={N:5d}: {rows[-1]['wall_s']:.3f} s", flush=True)
+        rows.append({"solver": "imex G14", "N": N, "wall_s": time.perf_counter() - t0})
+        print(f"  imex G14 N={N:5d}: {rows[-1]['wall_s']:.3f} s", flush=True)
     with open(out / "cost_scaling.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
     fig, ax = plt.subplots(figsize=(6, 4.3))
-    for solver, mk in (("steady", "o-"), ("imex", "s--")):
+    for solver, mk in (("steady G14", "o-"), ("steady R14", "^-"), ("imex G14", "s--")):
         pts = [r for r in rows if r["solver"] == solver]
         N = np.array([r["N"] for r in pts], dtype=float)
         t = np.array([r["wall_s"] for r in pts])
-        sel = N >= (100 if solver == "steady" else 0)
+        sel = N >= (100 if solver.startswith("steady") else 0)
         slope = np.polyfit(np.log(N[sel]), np.log(t[sel]), 1)[0]
         ax.loglog(N, t, mk, label=f"{solver}: slope {slope:.2f}")
         print(f"  {solver}: log-log slope {slope:.2f} over N = {int(N[sel][0])} .. {int(N[sel][-1])}")
@@ -280,7 +298,8 @@ def main(argv=None) -> None:
             r["case"] = name
         all_rows += rows
         summary[name] = _cheapest(rows)
-    cols = ["case", "level", "solver", "N", "n_particles", "t_average", "wall_s"] + [
+    cols = ["case", "level", "solver", "N", "n_particles", "t_average", "wall_s",
+            "N_converged"] + [
         f"err_{k}_vs_{w}" for w in ("dsmc", "converged") for k in ("T", "P_xy", "N1")]
     with open(out / "couette_accuracy_cost.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
@@ -291,7 +310,9 @@ def main(argv=None) -> None:
     for i, name in enumerate(CASES):
         rows = [r for r in all_rows if r["case"] == name]
         for j, (key, title) in enumerate((("err_T_vs_dsmc", "against DSMC"),
-                                          ("err_T_vs_converged", f"against N = {N_CONVERGED}"))):
+                                          ("err_T_vs_converged",
+                                           "against the finest grid-converged N "
+                                           f"({N_CONVERGED}; G13/G14: {N_CONVERGED // 2})"))):
             ax = axes[i, j]
             for lev in colours:
                 for solver, mk in MARKERS.items():

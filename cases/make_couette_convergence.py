@@ -9,7 +9,9 @@ with IMEX time marching (mc limiter) on the grids where the time-dependent probl
 stable, and writes ``couette_convergence.{csv,png}``: centre-line T*, mu*, N1, N2, wall slip,
 the grid-scale wiggle of N1 (``max |D2 N1| / 4``, the amplitude a checkerboard would have)
 over the central half ``|y| <= H/4`` (``N1_wiggle_centre``) and over the whole channel, where
-the wall layers' curvature dominates (``N1_wiggle``), and the wall time of each run.
+the wall layers' curvature dominates (``N1_wiggle``), the wall time of each run, and
+``grid_converged``: false where ``granhydro run``'s refinement check refuses the steady
+solution (N = 800, docs/stability.md §6; the row is computed with the check off).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np  # noqa: E402
 
 from granhydro.case import load_case  # noqa: E402
 from granhydro.couette.drivers import steady_state as steady_run  # noqa: E402
+from granhydro.couette.refinement import NotGridConvergedError  # noqa: E402
 from granhydro.couette.drivers import time_march as run  # noqa: E402
 from granhydro.homogeneous import steady_shear  # noqa: E402
 
@@ -56,8 +59,15 @@ def main(argv=None) -> None:
         for N in Ns:
             m = dataclasses.replace(m0, N=N)
             t0 = time.perf_counter()
+            converged = True
             if method == "steady":
-                s = steady_run(m, T_star=case.T_star, t_relax=case.t_end)
+                try:
+                    s = steady_run(m, T_star=case.T_star, t_relax=case.t_end)
+                except NotGridConvergedError:   # kept for the table, marked (stability.md §6)
+                    converged = False
+                    t0 = time.perf_counter()
+                    s = steady_run(m, T_star=case.T_star, t_relax=case.t_end,
+                                   refinement_check=False)
             else:
                 s = run(m, t_end=5000, interval=5.0, tolerance=1e-9, T_star=case.T_star,
                         solver="imex")
@@ -72,7 +82,8 @@ def main(argv=None) -> None:
                          "T_star": T, "mu_star": mu, "N1": N1, "N2": N2, "wall_slip": slip,
                          "N1_wiggle": float(d2.max()),
                          "N1_wiggle_centre": float(d2[np.abs(yc) <= 0.25].max()),
-                         "residual": s.residual, "wall_s": wall})
+                         "residual": s.residual, "wall_s": wall,
+                         "grid_converged": converged})
             print({k: (round(v, 6) if isinstance(v, float) else v) for k, v in rows[-1].items()})
     hom = steady_shear(m0.e, m0.St, m0.phi, model=m0.level, sources=m0.sources)
     with open(out / "couette_convergence.csv", "w", newline="") as f:

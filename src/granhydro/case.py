@@ -38,6 +38,8 @@ A case file selects the scene and nothing more than it needs::
     t_end = 500.0           # strain, i.e. in units of 1/gamma_dot
     interval = 5.0          # storage and check interval, 1/gamma_dot
     tolerance = 1e-8        # steady residual (per 1/gamma_dot) at which the run stops
+    refinement_check = true # steady solver: stop when the solution stops converging under
+                            # grid refinement (granhydro.couette.refinement)
 
     [output]
     file = "runs/couette_suspension.h5"   # relative to the case file's folder
@@ -88,7 +90,7 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
     "walls": {"kind": ((str,), "specular"), "chi": (_NUM, 1.0), "T_w_star": (_NUM, 1.0)},
     "initial": {"T_star": (_NUM, 100.0)},
     "run": {"solver": ((str,), "auto"), "t_end": (_NUM, 500.0), "interval": (_NUM, 5.0),
-            "tolerance": (_NUM, 1e-8)},
+            "tolerance": (_NUM, 1e-8), "refinement_check": ((bool,), True)},
     "output": {"file": ((str,), None)},
     "solver": {"method": ((str,), "moments")},
     "dsmc": {"n_particles": ((int,), 20000), "dt": (_NUM, 0.02), "t_transient": (_NUM, 200.0),
@@ -120,6 +122,7 @@ class Case:
     dsmc: dict | None = None   # the validated-for-type [dsmc] table (defaults filled in)
     auto: bool = False         # model.level = "auto": the level is chosen by accuracy
     accuracy: float = 0.02     # model.accuracy (granhydro.auto_level)
+    refinement_check: bool = True   # run.refinement_check (granhydro.couette.refinement)
 
     overrides: dict = dataclasses.field(default_factory=dict)
 
@@ -303,7 +306,8 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
     case = Case(model=model, T_star=float(c["initial"]["T_star"]), t_end=float(run["t_end"]),
                 interval=float(run["interval"]), tolerance=float(run["tolerance"]),
                 output=out_path, source=source, raw=raw, method=method, dsmc=dict(c["dsmc"]),
-                solver=run["solver"], auto=auto, accuracy=accuracy)
+                solver=run["solver"], auto=auto, accuracy=accuracy,
+                refinement_check=run["refinement_check"])
     if auto:
         check_case(case)
     return case

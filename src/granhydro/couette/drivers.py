@@ -217,7 +217,8 @@ def coarse_cells(model: CouetteModel, dy_min_lambda: float = 0.8) -> int:
 
 def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax: float = 500.0,
                relax_tolerance: float = 1e-6, tolerance: float = 1e-10, interval: float = 5.0,
-               parameters: dict | None = None, progress: bool = False) -> RunSummary:
+               parameters: dict | None = None, progress: bool = False,
+               refinement_check: bool = True) -> RunSummary:
     """Steady state on a coarse grid, then Newton with grid sequencing.
 
     1. on ``coarse_cells(model)`` cells, where the time-dependent problem is well posed:
@@ -228,11 +229,19 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
        reconstruction) on grids doubling up to ``model.N``, each started from the
        interpolated previous solution.
 
+    Each level's solution is compared with the previous level's
+    (:func:`granhydro.couette.refinement.refinement_change`, stored as ``change`` per level);
+    if the change grows instead of shrinking (:func:`~granhydro.couette.refinement.diverging`:
+    the standing waves of G13/G14 on fine grids), the pipeline stops with
+    :class:`~granhydro.couette.refinement.NotGridConvergedError` unless ``refinement_check``
+    is false.
+
     The stored result holds the coarse relaxation history and, last, the final state at
     the requested ``N`` (the file's ``y`` is the fine grid; coarse states are stored
     interpolated to it).  Attributes ``steady_solver`` record the grid sequence, Newton
-    iterations and residuals.
+    iterations, residuals and changes.
     """
+    from . import refinement
     from .newton import newton_steady, pseudo_transient
     from .scheme import CouetteScheme
 
@@ -297,14 +306,30 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
             if writer is not None:
                 writer.close(f"failed: {type(exc).__name__}: {exc}", status="failed")
             raise
-        seq.append({"N": N, "iterations": res.iterations, "residual": res.residual,
-                    "history": res.history})
+        entry = {"N": N, "iterations": res.iterations, "residual": res.residual,
+                 "history": res.history}
+        if seq and seq[-1]["N"] < N:
+            entry["change"], entry["change_field"] = refinement.refinement_change(
+                U, res.state, model.fields, periodic)
+        seq.append(entry)
         if progress:
             import sys
 
+            extra = f", change {entry['change']:.2e} ({entry['change_field']})" \
+                if "change" in entry else ""
             print(f"granhydro: Newton at N = {N}: {res.iterations} iterations, residual "
-                  f"{res.residual:.3e}, wall {time.time() - t0:.1f} s", file=sys.stderr,
+                  f"{res.residual:.3e}{extra}, wall {time.time() - t0:.1f} s", file=sys.stderr,
                   flush=True)
+        changes = [s["change"] for s in seq if "change" in s]
+        if refinement_check and refinement.diverging(changes):
+            msg = refinement.message(model.level, [s["N"] for s in seq][-3:], changes, entry["change_field"],
+                                     m.dy / m.mean_free_path,
+                                     model.spec.hyperbolic_in_shear)
+            if writer is not None:
+                writer.set_attr("steady_solver", {"coarse_N": Nc, "newton": seq,
+                                                  "failed_at_N": N})
+                writer.close(f"steady solver stopped: {msg}", status="failed")
+            raise refinement.NotGridConvergedError(msg)
         U = res.state
         if N == model.N:
             break
@@ -430,7 +455,8 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
             raise NoSteadyStateError(why)
         return steady_state(model, out=out, T_star=case.T_star, t_relax=case.t_end,
                             tolerance=min(case.tolerance, 1e-10), interval=case.interval,
-                            parameters=params, progress=progress)
+                            parameters=params, progress=progress,
+                            refinement_check=case.refinement_check)
     U0, V0, t_start = None, None, 0.0
     if resume is not None:
         if tuple(resume.fields) != model.fields:

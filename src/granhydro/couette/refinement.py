@@ -1,0 +1,80 @@
+"""Does the steady solution converge under grid refinement?  The check of the grid sequence.
+
+The steady pipeline (:func:`granhydro.couette.drivers.steady_state`) solves on grids doubling
+up to the requested ``N``, so every level's solution can be compared with the previous one
+at no extra cost.  For a well-posed steady problem the change between two levels shrinks
+with the grid (by 4 for a second-order scheme, 2 at first order, e.g. the Maxwell-wall
+slip).  For G13 and G14 in shear it does not beyond a level- and case-dependent grid: the
+steady equations of an ill-posed system carry standing waves (the zero crossings of the
+growth rate about uniform shear, docs/stability.md §6), and once the grid resolves them the
+solution in the channel's interior changes more from one level to the next than before
+(measured on the shipped suspension case: G14 from N = 800, dy = λ/40; G13 from N = 800;
+R14 converges smoothly up to N = 3200).  Such a solution depends on the grid, not on the
+model, and is refused (:class:`NotGridConvergedError`) unless the case sets
+``run.refinement_check = false``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import GranhydroError
+from .state import field_scales, interpolate
+
+#: a change this many times the previous level's is growth, not convergence: a convergent
+#: sequence shrinks (ratio 0.25 / 0.5 at second / first order); pre-asymptotic ratios of
+#: 1.0-1.3 were measured on coarse grids (N = 400, where the steady scheme's grid-scale
+#: damping switches on), the onset of the standing waves gives 2.3 (G14) and 23 (G13)
+GROWTH = 1.5
+#: changes below this (relative to the field scales) are converged whatever their ratio
+FLOOR = 1e-3
+
+
+class NotGridConvergedError(GranhydroError, RuntimeError):
+    """The steady solution changes more from one grid level to the next than before."""
+
+
+def interior(N: int, periodic: bool) -> slice:
+    """The cells compared: the central half between walls (the wall layers converge at their
+    own, possibly first, order and do not carry the standing waves), all cells if periodic."""
+    return slice(0, N) if periodic else slice(N // 4, N - N // 4)
+
+
+def refinement_change(U_coarse: np.ndarray, U_fine: np.ndarray, fields: tuple[str, ...],
+                      periodic: bool) -> tuple[float, str]:
+    """Largest change from the coarse level's solution (interpolated) to the fine one.
+
+    Returns ``(change, field)``: ``max_k max_i |U_fine - I U_coarse|_{k,i} / scale_k`` over
+    the cells of :func:`interior`, with the natural field scales
+    (:func:`granhydro.couette.state.field_scales`), and the field where it is largest.
+    """
+    N = U_fine.shape[1]
+    sl = interior(N, periodic)
+    dU = np.abs(U_fine - interpolate(U_coarse, N, periodic))[:, sl]
+    d = dU.max(axis=1) / np.maximum(field_scales(U_fine, fields), 1e-300)
+    k = int(np.argmax(d))
+    return float(d[k]), fields[k]
+
+
+def diverging(changes: list[float]) -> bool:
+    """Whether the last change of a grid sequence is growth (:data:`GROWTH`, :data:`FLOOR`)."""
+    return len(changes) >= 2 and changes[-1] > FLOOR and changes[-1] > GROWTH * changes[-2]
+
+
+def message(level: str, Ns: list[int], changes: list[float], field: str, dy_lambda: float,
+            hyperbolic: bool) -> str:
+    """What :class:`NotGridConvergedError` says: where the refinement stopped converging, by
+    how much, and what to do.  ``Ns`` are the last three grid levels, ``changes`` the
+    changes onto the last two."""
+    from ..doclinks import doc
+
+    why = ("the steady equations of the ill-posed (not hyperbolic in shear) system carry "
+           "standing waves that this grid resolves" if not hyperbolic else
+           "the discretisation does not converge here")
+    alt = " or the well-posed level R14" if not hyperbolic else ""
+    n0, n1, n2 = Ns[-3:]
+    return (f"the steady {level} solution stops converging under grid refinement at N = {n2} "
+            f"(dy = {dy_lambda:.3g} lambda): its largest change in the channel's interior grew "
+            f"from {changes[-2]:.3g} (N = {n0} -> {n1}) to {changes[-1]:.3g} (N = {n1} -> {n2}), "
+            f"in {field}; {why} ({doc('stability.md', '§6')}). Use N <= {n1}{alt}; "
+            f"run.refinement_check = false keeps the solution anyway")
