@@ -1,6 +1,6 @@
 """Wall slip, temperature jump and wall shear stress against the Knudsen number.
 
-    python cases/make_slip_vs_knudsen.py [--out docs/figures] [--no-dsmc]
+    python cases/make_slip_vs_knudsen.py [--out docs/figures] [--no-dsmc | --reuse-dsmc]
 
 Dry granular Couette flow (e = 0.9, St = inf, phi = 0.01) between moving thermal walls
 (Maxwell, chi = 1, T_w* = 1000) for H/lambda = 2.5, 5, 10, 20 (Kn = 0.4 ... 0.05): the
@@ -44,8 +44,18 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "docs" / "figures"))
     ap.add_argument("--no-dsmc", action="store_true", help="moment levels only")
+    ap.add_argument("--reuse-dsmc", action="store_true",
+                    help="take the DSMC rows of the existing slip_vs_knudsen.csv instead of "
+                         "running the particles again (moment levels only)")
     args = ap.parse_args(argv)
     out = Path(args.out)
+    old_dsmc = {}
+    if args.reuse_dsmc:
+        with open(out / "slip_vs_knudsen.csv", newline="") as fh:
+            for r in csv.DictReader(fh):
+                if r["method"] == "DSMC":
+                    old_dsmc[float(r["H_lambda"])] = {
+                        k: (v if k == "method" else float(v)) for k, v in r.items()}
     lam = CouetteModel(phi=PHI).mean_free_path
     rows = []
     for Hl in WIDTHS:
@@ -64,6 +74,9 @@ def main(argv=None) -> None:
                          "wall_s": time.perf_counter() - t0})
             print(rows[-1])
         if args.no_dsmc:
+            continue
+        if args.reuse_dsmc:
+            rows.append(old_dsmc[float(Hl)])
             continue
         from granhydro.dsmc.couette import run_couette
 

@@ -202,6 +202,42 @@ def test_maxwell_walls_dry_couette():
     assert slips[0] > slips[1] > 0
 
 
+@pytest.mark.parametrize("level", ["G13", "G14"])
+def test_maxwell_wall_condition_sees_the_face_state(level):
+    """The kinetic wall condition is applied on the wall face: for even fields linear in y
+    the odd fields' face values (mean of wall cell and ghost) equal the generated wall
+    function evaluated directly on the exact face state (the linear profiles at the wall),
+    to rounding -- not on the wall cell's state half a cell inside (a first-order error
+    that made every level converge at first order between thermal walls)."""
+    from granhydro.couette.kernels import fill_ghosts
+    from granhydro.kinetics._walls_generated import maxwell_wall
+
+    m = CouetteModel(level=level, geometry="couette", H=5 * LAM, N=8, e=0.9,
+                     walls="maxwell", chi=0.7, T_w_star=900.0)
+    nf, N, dy = len(m.fields), m.N, m.dy
+    yc = (np.arange(N) + 0.5) * dy - m.H / 2
+    f = {k: i for i, k in enumerate(m.fields)}
+    lin = {"rho": (1.0, 0.02), "u_x": (0.0, 9.0), "P_xx": (1100.0, 15.0),
+           "P_yy": (950.0, -8.0), "P_zz": (980.0, 4.0), "q_x": (30.0, 2.0),
+           "alpha2": (0.05, 0.001)}
+    U = np.zeros((nf, N + 4))
+    for k, (a, b) in lin.items():
+        if k in f:
+            U[f[k], 2:-2] = a + b * yc
+    lo, hi = m.wall_data()
+    fill_ghosts(U, m.tag, m.bc[0], m.bc[1], m.shear_shift, lo, hi)
+    code = 13 if level == "G13" else 14
+    for side, yw, (inner, ghost), wall in ((-1, -m.H / 2, (2, 1), lo),
+                                           (1, m.H / 2, (N + 1, N + 2), hi)):
+        face = {k: a + b * yw for k, (a, b) in lin.items()}
+        want = maxwell_wall(code, side, face["rho"], face["u_x"], face["P_xx"], face["P_yy"],
+                            face["P_zz"], face["q_x"] if "q_x" in f else 0.0,
+                            face["alpha2"] if "alpha2" in f else 0.0, *wall)
+        for k, w in zip(("u_y", "P_xy", "q_y"), want):
+            got = 0.5 * (U[f[k], inner] + U[f[k], ghost])
+            assert got == pytest.approx(w, rel=1e-12, abs=1e-12 * abs(want[1])), (side, k)
+
+
 def test_numerical_dissipation_does_not_swamp_physical_stress_at_small_knudsen():
     """Kn = 0.02 (H = 50 lambda), thermal walls: the Rusanov momentum dissipation of the
     steady solution (central reconstruction: face jump = -Delta^3 u_x / 4, so the numerical

@@ -60,6 +60,10 @@ def test_diverging_rule():
     assert not refinement.diverging([0.1, 0.025, 0.03])           # pre-asymptotic wobble
     assert refinement.diverging([0.03, 0.028, 0.064])             # growth by 2.3
     assert not refinement.diverging([1e-5, 1e-4])                 # below the floor
+    # one accidentally small change (a non-monotone quantity crossing its limit) is no
+    # reference: growth must exceed both changes before it
+    assert not refinement.diverging([0.33, 0.091, 0.002, 0.048])
+    assert refinement.diverging([0.33, 0.091, 0.002, 0.2])
 
 
 def _suspension(level: str, N: int):

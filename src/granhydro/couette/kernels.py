@@ -131,7 +131,10 @@ def _wall(U, level, inner, g_adj, g_far, second_inner, side, maxwell, wall):
                 continue
             U[k, g_adj] = a
             U[k, g_far] = b
-        f0, f1, f2 = wall_face(level, U[:, inner], side, wall[0], wall[1], wall[2])
+        # the wall condition sees the state on the wall face (the mean of the wall cell and
+        # its extrapolated ghost), not the wall cell's: second order in dy
+        W = 0.5 * (U[:, inner] + U[:, g_adj])
+        f0, f1, f2 = wall_face(level, W, side, wall[0], wall[1], wall[2])
     face = (f0, f1, f2)
     for n in range(ODD_INDEX.shape[1]):
         k = ODD_INDEX[level_code(level), n]
@@ -263,7 +266,7 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
         for j, g, i in ((0, 1, 2), (N, N + 2, N + 1)):
             Fm[0, j] = 0.0
             Fm[1, j] = 0.5 * (U[6, g] + U[6, i])
-            Fm[2, j] = U[4, i]
+            Fm[2, j] = 0.5 * (U[4, g] + U[4, i])
     prod = np.empty(N_PRODUCTIONS)
     src = np.empty(nf)
     du = np.empty(nf)

@@ -57,8 +57,12 @@ def refinement_change(U_coarse: np.ndarray, U_fine: np.ndarray, fields: tuple[st
 
 
 def diverging(changes: list[float]) -> bool:
-    """Whether the last change of a grid sequence is growth (:data:`GROWTH`, :data:`FLOOR`)."""
-    return len(changes) >= 2 and changes[-1] > FLOOR and changes[-1] > GROWTH * changes[-2]
+    """Whether the last change of a grid sequence is growth (:data:`GROWTH`, :data:`FLOOR`):
+    larger than ``GROWTH`` times each of the two changes before it (one change can be small
+    by accident, where a quantity converging non-monotonically crosses its limit, e.g. the
+    wall slip between Maxwell walls)."""
+    return (len(changes) >= 2 and changes[-1] > FLOOR
+            and changes[-1] > GROWTH * max(changes[-3:-1]))
 
 
 def message(level: str, Ns: list[int], changes: list[float], field: str, dy_lambda: float,

@@ -9,7 +9,7 @@ interpolation errors at the midpoints of the edges along e and along 1/St.
 from math import nan
 
 #: per level: table.table_key of the kernels and analysis the entries came from
-KEYS = {'A14': '5f00d91c9fa4e358', 'G13': '19b3f821c64dee9e', 'G14': 'b29471af6543558f', 'R14': '2174f71764effbb4'}
+KEYS = {'A14': '05b62dbf4ccda0a1', 'G13': '04d4225cd164fc5b', 'G14': 'c3589ee4fee89159', 'R14': '64ae57a3e39f06f6'}
 TABLE = {
     ('G13', 'linear', 'none'): (
       (
