@@ -64,6 +64,18 @@ def test_diverging_rule():
     # reference: growth must exceed both changes before it
     assert not refinement.diverging([0.33, 0.091, 0.002, 0.048])
     assert refinement.diverging([0.33, 0.091, 0.002, 0.2])
+    # between walls the transverse velocity (zero in the continuum) must grow as well: a
+    # growing change with a shrinking u_y is slow convergence
+    assert refinement.diverging([0.03, 0.028, 0.064], [1e-4, 8e-5, 2e-4])
+    assert not refinement.diverging([0.03, 0.028, 0.064], [1e-4, 8e-5, 4e-5])
+
+
+def test_transverse_velocity_is_relative_to_the_thermal_speed():
+    U = _profiles(100)
+    U[2, 60] = 0.03                           # interior
+    U[2, 2] = 5.0                             # wall layer: not counted
+    c = np.sqrt(np.max((U[3] + U[4] + U[5]) / (3 * U[0])))
+    assert refinement.transverse_velocity(U, FIELDS, False) == pytest.approx(0.03 / c)
 
 
 def _suspension(level: str, N: int):

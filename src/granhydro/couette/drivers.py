@@ -311,6 +311,8 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
         if seq and seq[-1]["N"] < N:
             entry["change"], entry["change_field"] = refinement.refinement_change(
                 U, res.state, model.fields, periodic)
+        if not periodic:
+            entry["u_y"] = refinement.transverse_velocity(res.state, model.fields, periodic)
         seq.append(entry)
         if progress:
             import sys
@@ -321,10 +323,11 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
                   f"{res.residual:.3e}{extra}, wall {time.time() - t0:.1f} s", file=sys.stderr,
                   flush=True)
         changes = [s["change"] for s in seq if "change" in s]
-        if refinement_check and refinement.diverging(changes):
-            msg = refinement.message(model.level, [s["N"] for s in seq][-3:], changes, entry["change_field"],
-                                     m.dy / m.mean_free_path,
-                                     model.spec.hyperbolic_in_shear)
+        u_y = None if periodic else [s["u_y"] for s in seq]
+        if refinement_check and refinement.diverging(changes, u_y):
+            msg = refinement.message(model.level, [s["N"] for s in seq][-3:], changes,
+                                     entry["change_field"], m.dy / m.mean_free_path,
+                                     model.spec.hyperbolic_in_shear, u_y)
             if writer is not None:
                 writer.set_attr("steady_solver", {"coarse_N": Nc, "newton": seq,
                                                   "failed_at_N": N})

@@ -56,17 +56,37 @@ def refinement_change(U_coarse: np.ndarray, U_fine: np.ndarray, fields: tuple[st
     return float(d[k]), fields[k]
 
 
-def diverging(changes: list[float]) -> bool:
-    """Whether the last change of a grid sequence is growth (:data:`GROWTH`, :data:`FLOOR`):
-    larger than ``GROWTH`` times each of the two changes before it (one change can be small
-    by accident, where a quantity converging non-monotonically crosses its limit, e.g. the
-    wall slip between Maxwell walls)."""
-    return (len(changes) >= 2 and changes[-1] > FLOOR
-            and changes[-1] > GROWTH * max(changes[-3:-1]))
+def transverse_velocity(U: np.ndarray, fields: tuple[str, ...], periodic: bool) -> float:
+    """Largest ``|u_y|`` over the cells of :func:`interior`, relative to the thermal speed
+    ``sqrt(max T)``.  Between walls no mass crosses any plane, so the continuum has
+    ``u_y = 0`` and the discrete ``u_y`` is discretisation error alone: it shrinks under
+    refinement (as ``dy^2``, e.g. R14 on the suspension case), unless the grid carries the
+    standing waves, whose ``u_y`` oscillates with an amplitude that grows."""
+    N = U.shape[1]
+    c = float(np.sqrt(np.max((U[3] + U[4] + U[5]) / (3.0 * U[0]))))
+    return float(np.max(np.abs(U[fields.index("u_y"), interior(N, periodic)]))) / c
+
+
+def diverging(changes: list[float], u_y: list[float] | None = None) -> bool:
+    """Whether the last level of a grid sequence shows the standing waves.
+
+    ``changes`` (:func:`refinement_change`): the last must exceed :data:`FLOOR` and
+    ``GROWTH`` times each of the two before it (one change can be small by accident, where
+    a quantity converging non-monotonically crosses its limit, e.g. the wall slip between
+    Maxwell walls).  ``u_y`` (:func:`transverse_velocity` of each level, between walls): its
+    last value must also exceed ``GROWTH`` times the one before.  A change that grows while
+    ``u_y`` shrinks is slow, pre-asymptotic convergence (measured on narrow channels,
+    H = 5 lambda, where the steady scheme's grid-scale damping switches on), not the waves.
+    """
+    grows = (len(changes) >= 2 and changes[-1] > FLOOR
+             and changes[-1] > GROWTH * max(changes[-3:-1]))
+    if u_y is not None and len(u_y) >= 2:
+        grows = grows and u_y[-1] > GROWTH * u_y[-2]
+    return grows
 
 
 def message(level: str, Ns: list[int], changes: list[float], field: str, dy_lambda: float,
-            hyperbolic: bool) -> str:
+            hyperbolic: bool, u_y: list[float] | None = None) -> str:
     """What :class:`NotGridConvergedError` says: where the refinement stopped converging, by
     how much, and what to do.  ``Ns`` are the last three grid levels, ``changes`` the
     changes onto the last two."""
@@ -77,8 +97,10 @@ def message(level: str, Ns: list[int], changes: list[float], field: str, dy_lamb
            "the discretisation does not converge here")
     alt = " or the well-posed level R14" if not hyperbolic else ""
     n0, n1, n2 = Ns[-3:]
+    uy = (f", and the transverse velocity u_y (zero in the continuum) grew from "
+          f"{u_y[-2]:.3g} to {u_y[-1]:.3g} of the thermal speed" if u_y else "")
     return (f"the steady {level} solution stops converging under grid refinement at N = {n2} "
             f"(dy = {dy_lambda:.3g} lambda): its largest change in the channel's interior grew "
             f"from {changes[-2]:.3g} (N = {n0} -> {n1}) to {changes[-1]:.3g} (N = {n1} -> {n2}), "
-            f"in {field}; {why} ({doc('stability.md', '§6')}). Use N <= {n1}{alt}; "
+            f"in {field}{uy}; {why} ({doc('stability.md', '§6')}). Use N <= {n1}{alt}; "
             f"run.refinement_check = false keeps the solution anyway")
