@@ -77,7 +77,29 @@ def summary(run: RunResult) -> dict:
                                                         float("nan"))),
         "solver": run.parameters.get("solver"),
         "model_error": stored_model_error(run.attrs),
+        "grid_convergence": stored_grid_convergence(run.attrs),
     }
+
+
+def stored_grid_convergence(attrs: dict) -> dict | None:
+    """The last grid level's change of a steady run (``steady_solver`` attribute written by
+    :func:`granhydro.couette.drivers.steady_state`; :mod:`granhydro.couette.refinement`):
+    ``{"N_from", "N", "change", "field", "u_y"}``, or None (time marching, or a single
+    grid level)."""
+    raw = attrs.get("steady_solver")
+    try:
+        seq = json.loads(raw)["newton"] if raw is not None else []
+    except (TypeError, ValueError, KeyError):
+        return None
+    levels = [e for e in seq if "change" in e]
+    if not levels:
+        return None
+    last = levels[-1]
+    Ns = [e["N"] for e in seq]
+    k = len(Ns) - 1 - Ns[::-1].index(last["N"])
+    return {"N_from": Ns[k - 1] if k > 0 else None, "N": last["N"],
+            "change": last["change"], "field": last.get("change_field"),
+            "u_y": last.get("u_y")}
 
 
 def plot_profiles(run: RunResult, path) -> None:

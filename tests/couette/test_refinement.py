@@ -138,3 +138,22 @@ def test_case_key_type_is_checked(tmp_path):
     ok = tmp_path / "ok.toml"
     ok.write_text(text.replace("[run]", "[run]\nrefinement_check = false"))
     assert load_case(ok).refinement_check is False
+
+
+def test_run_file_and_inspect_carry_the_last_change(tmp_path):
+    """The change of each level is stored with the run; ``inspect --json`` reports the last
+    one with the grids it compares (the main case's sequence 25, 50, 100, 200)."""
+    import json
+
+    from granhydro.inspection import summary
+    from granhydro.results import load_run
+
+    case, m = _suspension("G14", 200)
+    out = tmp_path / "main.h5"
+    steady_state(m, T_star=case.T_star, out=out)
+    run = load_run(out)
+    seq = json.loads(run.attrs["steady_solver"])["newton"]
+    g = summary(run)["grid_convergence"]
+    assert [e["N"] for e in seq][-2:] == [100, 200]
+    assert (g["N_from"], g["N"]) == (100, 200)
+    assert g["change"] == seq[-1]["change"] > 0 and g["field"] == seq[-1]["change_field"]

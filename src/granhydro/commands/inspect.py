@@ -86,6 +86,11 @@ def run(args: argparse.Namespace) -> int:
         note = (f"complex speeds of R14's first-order part; its diffusion keeps the growth "
                 f"bounded: {doc('regularised.md')}")
     print(f"max Im c   {s['max_imag_speed_over_sqrtT']:.4g} sqrt(T) ({note})")
+    g = s.get("grid_convergence")
+    if g:
+        print(f"grid       change {g['change']:.3g} in {g['field']} from N = {g['N_from']} to "
+              f"{g['N']} (largest over the central half, relative to the field's scale: the "
+              f"size of the discretisation error; {doc('stability.md', '§6')})")
     if s.get("model_error"):
         from ..auto_level import describe
 
