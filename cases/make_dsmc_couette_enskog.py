@@ -25,6 +25,16 @@ partner at ``y_i + sigma k_y``; docs/enskog.md §8.3) for the same seeds and wri
 spread of the total ``P_yy + P^c_yy`` across the channel) and
 ``docs/data/dsmc_couette_esmc_profiles.csv``; its table sets the ESMC beside the Boltzmann and
 shifted runs of ``docs/data/dsmc_couette_enskog.csv`` (``--esmc --reuse``: from the stored CSVs).
+``--esmc --g0 G`` sets the ESMC's pair correlation at contact (``run_couette`` ``g0``): a
+number, ``cs`` (Carnahan–Starling at the case's mean phi, the constant of the moment solvers'
+Enskog terms) or ``local`` (Carnahan–Starling at the local density of the contact midpoint);
+``--phi`` runs the case at another mean volume fraction (H stays 20 mean free paths).  With
+``--g0`` other than 1 or ``--phi`` the output defaults to
+``docs/data/dsmc_couette_esmc_g0.csv``, one file collecting the rows of all such runs (a run
+replaces the earlier rows of the same phi, g0 and seed), and the table is printed against the
+g0 = 1 ESMC rows of the same phi (``--esmc --g0 ... --reuse``: from the CSV).  ``--boltzmann``
+with ``--phi`` adds Boltzmann DSMC rows of that phi to the same file (the reference of the
+ratios at phi != 0.01).
 ``--quick`` is a 10x shorter smoke run written to /tmp; ``--reuse`` prints the table of the
 existing CSV without running; ``--moments`` the same table from the Couette moment scheme
 (G14, Boltzmann level and Enskog terms at ``g0 = 1``; a few seconds); ``--figure`` draws
@@ -120,6 +130,14 @@ def main(argv=None) -> None:
                     help="--esmc: collision-cell width in sigma (run_couette esmc_cell)")
     ap.add_argument("--esmc-walls", default="exclude", choices=("exclude", "mirror"),
                     help="--esmc: partners beyond a wall (run_couette esmc_walls)")
+    ap.add_argument("--g0", default="1",
+                    help="--esmc: pair correlation at contact: a number, 'cs' (Carnahan-"
+                         "Starling at the mean phi) or 'local' (run_couette g0)")
+    ap.add_argument("--phi", type=float, default=None,
+                    help="--esmc: mean volume fraction (default the case's 0.01; H = 20 "
+                         "mean free paths)")
+    ap.add_argument("--boltzmann", action="store_true",
+                    help="--esmc --phi: Boltzmann DSMC runs instead (reference of the ratios)")
     ap.add_argument("--dt", type=float, default=None,
                     help="--esmc: time step (default: the case's dsmc.dt)")
     ap.add_argument("--out", type=Path, default=None)
@@ -145,6 +163,10 @@ def main(argv=None) -> None:
     t_av = a.t_average / (10 if a.quick else 1)
     out = a.out or (Path("/tmp/dsmc_couette_enskog.csv") if a.quick
                     else ROOT / "docs" / "data" / "dsmc_couette_enskog.csv")
+    if a.esmc and (a.g0 != "1" or a.phi is not None):
+        esmc_g0(a, t_av, a.out or (Path("/tmp/dsmc_couette_esmc_g0.csv") if a.quick else
+                                   ROOT / "docs" / "data" / "dsmc_couette_esmc_g0.csv"))
+        return
     if a.esmc:
         esmc(a, case, t_av, a.out or (Path("/tmp/dsmc_couette_esmc.csv") if a.quick else
                                       ROOT / "docs" / "data" / "dsmc_couette_esmc.csv"))
@@ -251,6 +273,113 @@ def esmc(a, case, t_av: float, out: Path) -> None:
                   f"| {rat} |")
         else:
             print(f"| {k} | | | {me:.5g} ± {ee:.2g} | |")
+
+
+def _case_at(phi: float | None):
+    """The DSMC case at mean volume fraction ``phi`` (H = 20 mean free paths, as the file)."""
+    import tomllib
+
+    from granhydro.case import case_from_dict
+
+    raw = tomllib.loads(CASE.read_text())
+    if phi is not None:
+        raw["model"]["phi"] = float(phi)
+    return case_from_dict(raw, CASE)
+
+
+def _g0_value(g0: str, phi: float):
+    """``--g0``: a number, ``cs`` (Carnahan–Starling at ``phi``) or ``local``."""
+    from granhydro.kinetics.enskog_sources import g0_carnahan_starling
+
+    if g0 == "local":
+        return "local"
+    if g0 == "cs":
+        return g0_carnahan_starling(phi)
+    return float(g0)
+
+
+G0_COLS = ("phi", "enskog", "g0", "seed", "t_average", "steady", "wall_time",
+           "bound_violations") + ESMC_KEYS + ("g0_wall", "g0_centre")
+
+
+def esmc_g0(a, t_av: float, out: Path) -> None:
+    """``--esmc --g0 / --phi``: ESMC runs with a pair correlation at contact (or, with
+    ``--boltzmann``, Boltzmann DSMC runs) appended to ``out`` (rows of the same phi, g0 and
+    seed replaced), and the table of every g0 of that phi against its g0 = 1 ESMC rows (at
+    phi = 0.01 the stored ``docs/data/dsmc_couette_esmc.csv``)."""
+    case = _case_at(a.phi)
+    phi = case.model.phi
+    d = dict(case.dsmc)
+    old = []
+    if out.is_file():
+        with open(out, newline="") as f:
+            old = list(csv.DictReader(f))
+    if not a.reuse:
+        g0 = _g0_value(a.g0, phi)
+        new = []
+        for s in range(a.seeds):
+            seed = int(d["seed"]) + 1000 * s
+            t0 = time.perf_counter()
+            if a.boltzmann:
+                r = _run(case, t_av, seed, dt=a.dt)
+                c = dict(_centre(r, a.centre_cells), P_yy_wall=0.5 * (
+                    r.wall["lower"]["normal_stress"] + r.wall["upper"]["normal_stress"]),
+                    Ptot_yy_spread=math.nan, Ptot_yy_mean=math.nan)
+                ens, gl, bv = "boltzmann", [math.nan] * 2, 0
+                g0 = 1.0
+            else:
+                r = _run(case, t_av, seed, dt=a.dt, enskog="esmc", esmc_cell=a.esmc_cell,
+                         esmc_walls=a.esmc_walls, g0=g0)
+                c = dict(_centre(r, a.centre_cells), **_esmc_extra(r))
+                ens, bv = "esmc", r.diagnostics["esmc_bound_violations"]
+                prof = r.diagnostics.get("esmc_g0_profile")
+                gl = ([0.5 * (prof[0] + prof[-1]), float(np.mean(
+                    [prof[i] for i in (len(prof) // 2 - 1, len(prof) // 2)]))]
+                      if prof else [g0, g0])
+            row = dict(phi=phi, enskog=ens, g0=g0, seed=seed, t_average=t_av,
+                       steady=r.steady, wall_time=time.perf_counter() - t0,
+                       bound_violations=bv, **c, g0_wall=gl[0], g0_centre=gl[1])
+            new.append({k: row[k] for k in G0_COLS})
+            print(f"{ens} phi={phi:g} g0={g0} seed={seed}: "
+                  + ", ".join(f"{k}={c[k]:.5g}" for k in ESMC_KEYS)
+                  + f"  ({row['wall_time']:.0f} s, steady={r.steady})", flush=True)
+        keyf = lambda r: (f"{float(r['phi']):g}", str(r["enskog"]), str(r["g0"]),
+                          int(float(r["seed"])))
+        seen = {keyf(r) for r in new}
+        rows = [r for r in old if keyf(r) not in seen] + new
+        _write_rows(out, rows)
+        old = [{k: str(v) for k, v in r.items()} for r in rows]
+    R = [r for r in old if abs(float(r["phi"]) - phi) < 1e-12]
+    if abs(phi - 0.01) < 1e-12:
+        with open(ROOT / "docs" / "data" / "dsmc_couette_esmc.csv", newline="") as f:
+            R += [dict(r, phi=str(phi), g0="1.0") for r in csv.DictReader(f)]
+
+    def ms(vals):
+        x = np.asarray(vals, dtype=float)
+        return x.mean(), (x.std(ddof=1) / math.sqrt(x.size) if x.size > 1 else math.nan)
+
+    groups: dict[tuple, list] = {}
+    for r in R:
+        groups.setdefault((r["enskog"], r["g0"]), []).append(r)
+    ref = groups.get(("esmc", "1.0")) or groups.get(("boltzmann", "1.0"))
+    names = list(groups)
+    print(f"\nphi = {phi:g}; ratios against "
+          + ("the g0 = 1 ESMC" if groups.get(("esmc", "1.0")) else "the Boltzmann DSMC")
+          + "; errors: seed scatter/sqrt(n) (n = 1: —)")
+    print("| quantity | " + " | ".join(f"{e} g0 = {g} (n = {len(groups[(e, g)])})"
+                                       for e, g in names) + " | ratios |")
+    print("|---" * (len(names) + 2) + "|")
+    for k in ESMC_KEYS + ("g0_wall", "g0_centre"):
+        cells, rats = [], []
+        mr, er = ms([r.get(k, "nan") or "nan" for r in ref]) if ref else (math.nan,) * 2
+        for nm in names:
+            m, e = ms([r.get(k, "nan") or "nan" for r in groups[nm]])
+            cells.append(f"{m:.5g} ± {e:.2g}" if math.isfinite(e) else f"{m:.5g}")
+            if groups[nm] is not ref and mr and math.isfinite(mr) and math.isfinite(m):
+                q = m / mr
+                eq = abs(q) * math.hypot(e / m if m else math.nan, er / mr)
+                rats.append(f"{q:.4f} ± {eq:.4f}" if math.isfinite(eq) else f"{q:.4f}")
+        print(f"| {k} | " + " | ".join(cells) + " | " + ", ".join(rats) + " |")
 
 
 def summarise(rows: list[dict]) -> None:

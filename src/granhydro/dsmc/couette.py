@@ -76,7 +76,8 @@ from .. import units
 from ..errors import NoSteadyStateError, ParameterError, check_range
 from ..geometry import BC_MAXWELL, BC_PERIODIC, BC_SPECULAR
 from ..levels import get_level
-from .couette_kernels import _MAX_SUB, N_ACC, N_COLL, N_WALL, run_steps
+from ..kinetics.enskog_sources import g0_carnahan_starling
+from .couette_kernels import _MAX_SUB, N_ACC, N_COLL, N_WALL, PHI_LOCAL_MAX, run_steps
 from .statistics import block_means, choose_n_blocks, integrated_autocorrelation_time, jackknife
 from .statistics import time_for_error, trend_t
 
@@ -461,7 +462,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 t_transient: float | None = None, t_average: float = 1000.0, seed: int = 0,
                 enskog: bool | str = False, enskog_u_time: float = 20.0,
                 esmc_cell: float = 0.25, esmc_walls: str = "exclude",
-                on_unsteady: str = "raise", progress: bool = False,
+                g0: float | str = 1.0, on_unsteady: str = "raise", progress: bool = False,
                 initial_profile: InitialProfile | dict | None = None,
                 target_error: float | None = None, t_average_max: float | None = None,
                 min_blocks: int = MIN_BLOCKS) -> CouetteDSMCResult:
@@ -511,12 +512,14 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         partner is drawn from the collision cell (width ``esmc_cell``) containing
         ``y_i + sigma k_y``, with the actual velocities, none beyond a wall, so momentum and
         energy are exchanged across ``sigma`` (collisional transfer) and the partner sees the
-        density and temperature there; ``g0 = 1``.  Both Enskog modes add the collisional
+        density and temperature there, with the pair correlation at contact ``g0``.  Both
+        Enskog modes add the collisional
         stress ``Pc_ab`` and ``Ptot_ab`` (``ENSKOG_FIELDS``).  ``False`` (default) is the
         Boltzmann DSMC, bit-for-bit unchanged.
     enskog_u_time : float
         Relaxation time (``1/gamma_dot``) of the running average of the cell-mean velocity
-        profile used by the shift (> 0, at least ``dt``).
+        profile used by the shift, and of the collision cells' densities with ``g0 = "local"``
+        (> 0, at least ``dt``).
     esmc_cell : float
         Width of the ESMC collision cells in ``sigma``, in (0, 1] (``enskog = "esmc"``; the
         cells are ``ceil(H/esmc_cell)`` equal slabs, independent of the ``n_cells`` sampling
@@ -525,6 +528,15 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         ESMC at the walls: ``"exclude"`` (default) no partner beyond a wall (the excluded volume);
         ``"mirror"`` (diagnostic, specular walls only) the mirror image of the gas beyond the
         wall is the partner, so the walls add no excluded volume (docs/enskog.md §8.3).
+    g0 : float or "local"
+        Pair correlation at contact of the ESMC (``enskog = "esmc"``; the other modes are
+        dilute and accept only 1).  A number in (0, inf): a constant factor of the collision
+        rate (1, the default: the dilute ESMC, bit for bit; ``g0_carnahan_starling(phi)``: the
+        constant of the moment solvers' Enskog terms).  ``"local"``: standard Enskog theory,
+        Carnahan–Starling ``(1 - phi_l/2)/(1 - phi_l)^3`` at the local volume fraction
+        ``phi_l`` of the collision cell that contains the midpoint ``y_i + sigma k_y/2`` of the
+        two centres, from the cells' running-average number densities (relaxation time
+        ``enskog_u_time``; :func:`granhydro.dsmc.couette_kernels.local_g0`; docs/enskog.md §8.3).
     on_unsteady : {"raise", "return"}
         What to do if the averaging window shows a trend.
     progress : bool
@@ -617,8 +629,19 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     if esmc_walls == "mirror" and (mode != 2 or walls != "specular"):
         raise ParameterError("esmc_walls = 'mirror' needs enskog = 'esmc' and specular walls, "
                              f"got enskog = {enskog!r}, walls = {walls!r}")
+    local_g0 = isinstance(g0, str)
+    if local_g0:
+        if g0 != "local":
+            raise ParameterError(f"g0 must be a number in (0, inf) or 'local', got {g0!r}")
+    else:
+        if isinstance(g0, (bool, np.bool_)):
+            raise ParameterError(f"g0 must be a number in (0, inf) or 'local', got {g0!r}")
+        g0 = check_range("g0", g0, 0.0, math.inf)
+    if (local_g0 or g0 != 1.0) and mode != 2:
+        raise ParameterError(f"g0 = {g0!r} needs enskog = 'esmc' (the Boltzmann DSMC and the "
+                             f"Enskog shift are dilute, g0 = 1); got enskog = {enskog!r}")
     enskog_u_time = check_range("enskog_u_time", enskog_u_time, 0.0, None)
-    if mode == 1 and enskog_u_time < dt:
+    if (mode == 1 or local_g0) and enskog_u_time < dt:
         raise ParameterError(f"enskog_u_time = {enskog_u_time:g} must be at least dt = {dt:g}")
     uw = 0.5 * _GAMMA * H if wall_speed is None else float(wall_speed)
     slope = _GAMMA if initial_slope is None else float(initial_slope)
@@ -669,6 +692,13 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     ens = (mode, _SIGMA, lam, prof_A, prof_U)
     n_fine = int(math.ceil(H / (esmc_cell * _SIGMA) - 1e-9)) if mode == 2 else 1
     mirror = esmc_walls == "mirror"
+    # ESMC pair correlation: a constant factor, or the local one from running-average counts
+    # of the collision cells (started from the initial positions)
+    esmc_dens = None
+    if local_g0:
+        esmc_dens = np.bincount(np.clip(((y + 0.5 * H) / (H / n_fine)).astype(np.int64), 0,
+                                        n_fine - 1), minlength=n_fine).astype(float)
+    g0_args = (1.0 if local_g0 else g0, esmc_dens)
     bar = _progress(n_tr + n_av, progress, f"DSMC Couette e={e:g} St={St:g} {walls}")
     t0 = time.perf_counter()
     done = 0
@@ -677,7 +707,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     while done < n_tr:
         m = min(2000, n_tr - done)
         run_steps(y, v, m, *args, wall_tr, dummy, False, series[done:done + m], counts, *ens,
-                  pc_tr, n_fine, None, mirror)
+                  pc_tr, n_fine, None, mirror, *g0_args)
         done += m
         if bar is not None:
             bar.update(m)
@@ -685,7 +715,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     for b in range(n_sub):
         wa = np.zeros((2, N_WALL))
         run_steps(y, v, L, *args, wa, sub[b], True, series[done:done + L], counts, *ens,
-                  pc_sub[b] if enskog else pc_tr, n_fine, None, mirror)
+                  pc_sub[b] if enskog else pc_tr, n_fine, None, mirror, *g0_args)
         wall_sub[b] = wa
         wall_acc += wa
         done += L
@@ -720,7 +750,7 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 wa = np.zeros((2, N_WALL))
                 pb = np.zeros((n_cells, N_COLL)) if enskog else pc_tr
                 run_steps(y, v, L, *args, wa, sb, True, series[done:done + L], counts, *ens,
-                          pb, n_fine, None, mirror)
+                          pb, n_fine, None, mirror, *g0_args)
                 subs.append(sb)
                 walls_l.append(wa)
                 if enskog:
@@ -829,6 +859,10 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         params["esmc_cell"] = esmc_cell
         if mirror:
             params["esmc_walls"] = esmc_walls
+        if local_g0 or g0 != 1.0:
+            params["g0"] = g0
+        if local_g0:
+            params["enskog_u_time"] = enskog_u_time
     diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
                 tau_int=float(tau * dt), n_collisions=int(counts[0]),
                 collisions_per_second=float(counts[0]) / max(wall_time, 1e-12),
@@ -841,6 +875,17 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     if mode == 2:
         diag["esmc_cells"] = n_fine
         diag["esmc_bound_violations"] = int(counts[3])
+        if local_g0:
+            # the local g0 of the collision cells at the end of the run (running averages),
+            # and the sampling-cell profile of it (cell means)
+            gl = np.array([g0_carnahan_starling(min(x, PHI_LOCAL_MAX)) for x in
+                           (math.pi / 6.0) * (n * n_fine / N) * esmc_dens])
+            diag["esmc_g0_min"] = float(gl.min())
+            diag["esmc_g0_max"] = float(gl.max())
+            yf = -0.5 * H + (np.arange(n_fine) + 0.5) * (H / n_fine)
+            kc = np.clip(((yf + 0.5 * H) / dy).astype(np.int64), 0, n_cells - 1)
+            diag["esmc_g0_profile"] = (np.bincount(kc, gl, n_cells)
+                                       / np.maximum(np.bincount(kc, None, n_cells), 1)).tolist()
     if target_error is not None:
         diag["chunks"] = chunks
         diag["target_met"] = bool(chunks[-1]["standard_error"] <= target_error

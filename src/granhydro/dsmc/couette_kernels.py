@@ -511,9 +511,11 @@ def _esmc_bound(vi0, vi1, vi2, mc, R, n_fine, periodic, shift_le, cnt, wref, rre
 
 @numba.njit(cache=True)
 def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng, order,
-                 start, cnt, cellf, n_cells, pc, do_pc, log, counts, mirror=False):
+                 start, cnt, cellf, n_cells, pc, do_pc, log, counts, mirror=False, g0c=1.0,
+                 g0f=None):
     """Enskog simulation Monte Carlo collisions of all particles during ``h`` (docs/enskog.md
-    §8.3; Montanero & Santos' ESMC, dilute ``g0 = 1``).
+    §8.3; the ESMC of Montanero & Santos (1996), with the pair correlation at contact of
+    standard Enskog theory).
 
     The particles are sorted into ``n_fine`` collision cells of width ``dyf = H/n_fine``
     (``order, start, cnt, cellf`` of :func:`sort_cells` with ``n_fine``).  Particle ``i``
@@ -521,17 +523,23 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
     contact direction ``k`` (``F_N/V_f = pf_fine``), the partner ``j`` being any particle of the
     fine cell that contains ``y_i + sigma k_y`` (``j != i``), ``g = c_i - c_j`` with the actual
     velocities; the factor ``1/2`` counts each pair once, since ``j`` draws ``i`` with ``-k``
-    too.  A contact point beyond a wall has no partner (excluded volume); in a Lees–Edwards
+    too.  The rate density carries the pair correlation at contact: the constant ``g0c``, or,
+    with ``g0f``, the value ``g0f[m]`` of the collision cell ``m`` that contains the midpoint
+    ``y_i + sigma k_y/2`` of the two centres (standard Enskog theory, Chapman & Cowling, ch. 16:
+    ``g0`` at the local density of the contact point, as in Montanero & Santos (1996); symmetric
+    in ``i, j``, so the pair is still counted once).  A contact point beyond a wall has no partner (excluded volume); in a Lees–Edwards
     cell the partner image beyond ``+/-H/2`` has ``c_x +/- shift_le``.  The collision rule is
     that of docs/theory.md §1, ``c_i -= D``, ``c_j += D``, ``D = (1+e)/2 (g.k) k``, so the
     momentum ``D`` is carried from ``y_i`` to ``y_j`` (the collisional transfer).
 
     Sampling (thinning): per particle a Poisson stream of candidates at the rate
-    ``(1/2) pf_fine sigma^2 4 pi C_i W_i`` (``C_i`` the largest count of the fine cells in
-    reach, ``W_i`` :func:`_esmc_bound`, recomputed after each of ``i``'s collisions); a
-    candidate draws ``k`` uniform on the sphere and a slot ``r < C_i`` of the partner cell
-    (empty slot: rejected), and is accepted with ``(g.k)_+/W_i``.  ``counts[3]`` counts the
-    (rare) candidates with ``g.k > W_i`` (a partner changed after the bound was taken).
+    ``(1/2) pf_fine g0c sigma^2 4 pi C_i W_i G_i`` (``C_i`` the largest count of the fine
+    cells in reach, ``W_i`` :func:`_esmc_bound`, recomputed after each of ``i``'s collisions,
+    ``G_i`` the largest ``g0f`` of the cells within ``sigma/2`` of ``y_i``, 1 without
+    ``g0f``); a candidate draws ``k`` uniform on the sphere and a slot ``r < C_i`` of the
+    partner cell (empty slot: rejected), and is accepted with ``(g.k)_+/W_i`` (with ``g0f``:
+    ``(g.k)_+ g0f[m]/(W_i G_i)``, ``g0f[m] <= G_i`` by construction).  ``counts[3]`` counts
+    the (rare) candidates with ``g.k > W_i`` (a partner changed after the bound was taken).
 
     Parameters
     ----------
@@ -568,6 +576,11 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
         particle at the reflected position as partner (``c_y`` reversed, the change ``D`` given
         back to the real particle reflected), i.e. no excluded volume at the walls, as a specular
         wall seen by a gas that fills its mirror image.
+    g0c : float
+        Constant pair correlation at contact (> 0; 1: the dilute ESMC, bit for bit).
+    g0f : ndarray, shape (n_fine,), optional
+        Local pair correlation per collision cell (:func:`local_g0`), evaluated at the
+        midpoint of the colliding centres; ``None``: ``g0c`` everywhere.
 
     Returns
     -------
@@ -608,8 +621,30 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
             if cnt[mm] > best:
                 best = cnt[mm]
         cmax[m] = best
+    local = g0f is not None
+    # the midpoint y_i + sigma k_y/2 lies within Rh cells of y_i's cell
+    Rh = int(math.floor(0.5 * sigma / dyf)) + 1
+    gmax = np.ones(n_fine)
+    if local:
+        for m in range(n_fine):
+            best_g = 0.0
+            for d in range(-Rh, Rh + 1):
+                mm = m + d
+                if periodic:
+                    mm = mm % n_fine
+                elif mirror and mm < 0:
+                    mm = -1 - mm
+                elif mirror and mm >= n_fine:
+                    mm = 2 * n_fine - 1 - mm
+                elif mm < 0 or mm >= n_fine:
+                    continue
+                if g0f[mm] > best_g:
+                    best_g = g0f[mm]
+            gmax[m] = best_g
     beta = 0.5 * (1.0 + e)
     base = 0.5 * pf_fine * sigma * sigma * 4.0 * math.pi
+    if g0c != 1.0:
+        base *= g0c
     k = np.empty(3)
     n_coll = 0
     n_cand = 0
@@ -622,9 +657,12 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
             continue
         W = _esmc_bound(v[i, 0], v[i, 1], v[i, 2], mi, R, n_fine, periodic, shift_le, cnt,
                         wref, rref, mirror)
+        Gi = gmax[mi]
         t = 0.0
         while True:
             rate = base * Ci * W
+            if local:
+                rate *= Gi
             if rate <= 0.0:
                 break
             t += rng.standard_exponential() / rate
@@ -671,7 +709,26 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
             gk = g0 * k[0] + g1 * k[1] + g2 * k[2]
             if gk <= 0.0:
                 continue
-            if gk > W:
+            if local:
+                # g0 at the midpoint of the centres (its image beyond a wall / the period)
+                ym = y[i] + 0.5 * sigma * k[1]
+                if ym > h2:
+                    ym = ym - H if periodic else H - ym
+                elif ym < -h2:
+                    ym = ym + H if periodic else -H - ym
+                mm = int((ym + h2) / dyf)
+                if mm < 0:
+                    mm = 0
+                elif mm >= n_fine:
+                    mm = n_fine - 1
+                gm = g0f[mm]
+                if gk > W:
+                    counts[3] += 1
+                    if rng.random() * Gi >= gm:
+                        continue
+                elif rng.random() * W * Gi >= gk * gm:
+                    continue
+            elif gk > W:
                 counts[3] += 1
             elif rng.random() * W >= gk:
                 continue
@@ -711,6 +768,39 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
     return n_coll, n_cand
 
 
+#: local volume fraction above which :func:`local_g0` stops following Carnahan–Starling (a
+#: cap, reached only in a transient or a state outside the fluid range of Enskog's theory)
+PHI_LOCAL_MAX = 0.6
+
+
+@numba.njit(cache=True)
+def g0_cs(phi):
+    """Carnahan–Starling contact value ``(1 - phi/2)/(1 - phi)^3`` (the function of
+    :func:`granhydro.kinetics.enskog_sources.g0_carnahan_starling`), ``phi`` capped at
+    :data:`PHI_LOCAL_MAX`."""
+    if phi > PHI_LOCAL_MAX:
+        phi = PHI_LOCAL_MAX
+    return (1.0 - 0.5 * phi) / (1.0 - phi) ** 3
+
+
+@numba.njit(cache=True)
+def local_g0(cnt, lam, dens, pf_fine, sigma, g0f):
+    """Local pair correlation of the collision cells (docs/enskog.md §8.3).
+
+    ``dens[m]`` relaxes toward the current count ``cnt[m]`` of collision cell ``m`` with
+    weight ``lam`` (an exponential running average, as :func:`update_profile`), and
+    ``g0f[m] = g0_cs(pi/6 n_m sigma^3)`` with the cell's number density
+    ``n_m = pf_fine dens[m]`` (Carnahan–Starling at the local volume fraction).  The average
+    keeps the instantaneous count of the partner's cell out of ``g0``: with the count itself
+    the rate would carry ``Cov(count, g0(count))``, a relative bias of about
+    ``phi g0'(phi)/(g0 <count>)`` (1 % at phi = 0.05 and 11 particles per cell).
+    """
+    c = math.pi / 6.0 * pf_fine * sigma ** 3
+    for m in range(cnt.shape[0]):
+        dens[m] += lam * (cnt[m] - dens[m])
+        g0f[m] = g0_cs(c * dens[m])
+
+
 @numba.njit(cache=True)
 def update_profile(y, v, H, n_cells, lam, A, U):
     """Running (exponential) average of the cell-mean ``c_x`` (docs/enskog.md §8.1).
@@ -739,7 +829,7 @@ def update_profile(y, v, H, n_cells, lam, A, U):
 def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, kind,
               uw_lo, uw_hi, Tw, chi, rng, wall_acc, acc, do_sample, series, counts,
               enskog, sigma, lam, prof_A, prof_U, pc_acc, n_fine=1, esmc_log=None,
-              esmc_mirror=False):
+              esmc_mirror=False, esmc_g0=1.0, esmc_dens=None):
     """Advance ``n_steps`` Strang steps (flight ``h/2``, collide ``h``, flight ``h/2``).
 
     Parameters
@@ -770,7 +860,8 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
     sigma : float
         Particle diameter (contact distance of the shift).
     lam : float
-        Weight of the current step in the running average of the profile (``h/tau_u``).
+        Weight of the current step in the running averages of the shift's profile and of
+        the ESMC's local density (``dt/tau_u``).
     prof_A : ndarray, shape (n_cells, 2)
         Running-average state of :func:`update_profile` (modified in place).
     prof_U : ndarray, shape (n_cells,)
@@ -783,6 +874,11 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
         ESMC: log of the first ``M`` collisions of each step (tests).
     esmc_mirror : bool
         ESMC diagnostic: mirror partners beyond the walls (:func:`collide_esmc`).
+    esmc_g0 : float
+        ESMC: constant pair correlation at contact (1: dilute; ignored with ``esmc_dens``).
+    esmc_dens : ndarray, shape (n_fine,), optional
+        ESMC with the local Carnahan–Starling ``g0``: running-average counts of the collision
+        cells (:func:`local_g0`, weight ``lam``; modified in place).  ``None``: ``esmc_g0``.
     """
     N = y.shape[0]
     order = np.empty(N, dtype=np.int64)
@@ -814,6 +910,7 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
         log = np.zeros((0, N_LOG))
     else:
         log = esmc_log
+    g0f = np.ones(n_fine)
     for s in range(n_steps):
         counts[2] += move(y, v, 0.5 * h, H, gamma_dot, inv_tau, kind, uw_lo, uw_hi, Tw, chi,
                           rng, wall_acc)
@@ -821,9 +918,15 @@ def run_steps(y, v, n_steps, h, H, n_cells, gamma_dot, inv_tau, pair_factor, e, 
         nc_step = 0
         if enskog == 2:
             sort_cells(y, H, n_fine, f_order, f_start, f_cnt, f_cell, f_fill)
-            nc, nd = collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le,
-                                  rng, f_order, f_start, f_cnt, f_cell, n_cells, pc_acc,
-                                  do_sample, log, counts, esmc_mirror)
+            if esmc_dens is None:
+                nc, nd = collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic,
+                                      shift_le, rng, f_order, f_start, f_cnt, f_cell, n_cells,
+                                      pc_acc, do_sample, log, counts, esmc_mirror, esmc_g0)
+            else:
+                local_g0(f_cnt, lam, esmc_dens, pf_fine, sigma, g0f)
+                nc, nd = collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic,
+                                      shift_le, rng, f_order, f_start, f_cnt, f_cell, n_cells,
+                                      pc_acc, do_sample, log, counts, esmc_mirror, 1.0, g0f)
             nc_step += nc
             counts[1] += nd
         elif enskog:
