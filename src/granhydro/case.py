@@ -13,7 +13,9 @@ A case file selects the scene and nothing more than it needs::
     St = 10.0               # Stokes number > 0, or "inf" (dry granular)
     phi = 0.01              # solid volume fraction, 0 < phi < 0.5
     g0 = 1.0                # contact pair correlation (> 0); default 1, Carnahan-Starling with
-                            # enskog (the DSMC is dilute: 1 with method = "dsmc")
+                            # enskog (the DSMC is dilute: 1 with method = "dsmc", except the
+                            # ESMC, enskog = "esmc": Carnahan-Starling at the local density,
+                            # g0 = "local", unless a number is given; docs/enskog.md §8.3)
     enskog = false          # finite-size (Enskog) terms: moment solvers (docs/enskog.md §6),
                             # Enskog shift in the DSMC (docs/enskog.md §8); with
                             # method = "dsmc" also "shift" (= true) or "esmc": the Enskog
@@ -81,7 +83,7 @@ _NUM = (int, float)
 SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
     "model": {"level": ((str,), "G14"), "accuracy": (_NUM, 0.02),
               "sources": ((str,), None), "e": (_NUM, 0.9),
-              "St": (_NUM + (str,), "inf"), "phi": (_NUM, 0.01), "g0": (_NUM, None),
+              "St": (_NUM + (str,), "inf"), "phi": (_NUM, 0.01), "g0": (_NUM + (str,), None),
               "enskog": ((bool, str), False)},
     "geometry": {"kind": ((str,), "couette"), "H_lambda": (_NUM, None), "H_sigma": (_NUM, None),
                  "N": ((int,), 100), "limiter": ((str,), "mc")},
@@ -211,17 +213,43 @@ def _check_types(raw: dict) -> dict:
     return out
 
 
-def _g0(g0, enskog: bool, phi, method: str = "moments") -> float:
+def _g0(g0, enskog, phi, method: str = "moments") -> float:
     """``model.g0``: as given, else 1 (dilute) or, with ``model.enskog`` and the moment
     solvers, Carnahan–Starling ``(1 - phi/2)/(1 - phi)^3`` (as ``granhydro shear``).  The DSMC
     (``method = "dsmc"``) is dilute, ``g0 = 1``, with or without its Enskog shift (as
-    ``granhydro shear --method dsmc``)."""
-    if g0 is not None:
+    ``granhydro shear --method dsmc``), except the Enskog simulation Monte Carlo
+    (``model.enskog = "esmc"``): unset or ``"local"``, its ``g0`` is Carnahan–Starling at the
+    local density of the contact point (:func:`dsmc_g0`), and ``model.g0`` holds the value at
+    the mean ``phi``; a number is a constant.  ``"local"`` needs the ESMC."""
+    esmc = enskog == "esmc" and method == "dsmc"
+    if isinstance(g0, str):
+        if g0 != "local":
+            raise CaseFileError(f"'model.g0' must be a finite number > 0 or \"local\", got "
+                                f"{g0!r}")
+        if not esmc:
+            raise CaseFileError("'model.g0' = \"local\" (Carnahan-Starling at the local density "
+                                "of the contact point) needs 'model.enskog' = \"esmc\" and "
+                                "'solver.method' = \"dsmc\"; give a number otherwise")
+    elif g0 is not None:
+        if not (math.isfinite(g0) and g0 > 0):
+            raise CaseFileError(f"'model.g0' = {g0} must be a finite number > 0 (or \"local\" "
+                                "with 'model.enskog' = \"esmc\")")
         return float(g0)
-    if not enskog or method == "dsmc":
+    if not esmc and (not enskog or method == "dsmc"):
         return 1.0
     phi = float(phi)
     return (1.0 - 0.5 * phi) / (1.0 - phi) ** 3
+
+
+def dsmc_g0(case: "Case") -> float | str:
+    """The pair correlation at contact the DSMC runs with (``run_couette`` ``g0``): with
+    ``model.enskog = "esmc"`` the ``model.g0`` number of the file, else ``"local"`` (unset or
+    ``"local"``); the other DSMC modes are dilute: ``model.g0`` (1 unless given)."""
+    m = case.raw.get("model") or {}
+    if m.get("enskog") == "esmc":
+        g0 = m.get("g0")
+        return "local" if g0 is None or g0 == "local" else float(g0)
+    return float(case.model.g0)
 
 
 def case_from_dict(raw: dict, source: Path | None = None) -> Case:

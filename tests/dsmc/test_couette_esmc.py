@@ -28,13 +28,21 @@ def _box(N, H, T, seed, phi):
     return rng, y, v, n
 
 
+def _cs(phi):
+    """Carnahan–Starling contact value, written out here (the reference)."""
+    return (1.0 - 0.5 * phi) / (1.0 - phi) ** 3
+
+
 def _equilibrium_chunks(N=3000, H=30.0, n_cells=6, n_fine=150, phi=0.05, h=0.05, chunks=16,
-                        steps=12, seed=3):
+                        steps=12, seed=3, g0=1.0):
     """Elastic gas at rest in a periodic cell without shear (``gamma_dot = 0``) or drag:
     per chunk the collisional pressure ``tr P^c/3``, the kinetic ``n T`` and the collision
-    frequency per particle."""
+    frequency per particle.  ``g0``: the ESMC's constant pair correlation, or ``"local"``
+    (running-average counts started at the mean ``N/n_fine``)."""
     rng, y, v, n = _box(N, H, 1.0, seed, phi)
     pf = n * n_cells / N
+    dens = np.full(n_fine, N / n_fine) if g0 == "local" else None
+    g0c = 1.0 if g0 == "local" else g0
     out = []
     for _ in range(chunks):
         wall = np.zeros((2, dk.N_WALL))
@@ -44,7 +52,8 @@ def _equilibrium_chunks(N=3000, H=30.0, n_cells=6, n_fine=150, phi=0.05, h=0.05,
         pc = np.zeros((n_cells, dk.N_COLL))
         dk.run_steps(y, v, steps, h, H, n_cells, 0.0, 0.0, pf, 1.0, BC_PERIODIC, 0.0, 0.0, 1.0,
                      1.0, rng, wall, acc, True, series, counts, 2, 1.0, 0.1,
-                     np.zeros((n_cells, 2)), np.zeros(n_cells), pc, n_fine)
+                     np.zeros((n_cells, 2)), np.zeros(n_cells), pc, n_fine, None, False,
+                     g0c, dens)
         T = series[:, 0].mean()
         p_c = pc[:, :3].sum() / 3.0 / n_cells * pf / (steps * h)
         nu = 2.0 * counts[0] / (N * steps * h)
@@ -70,6 +79,100 @@ def test_equilibrium_collisional_pressure_and_frequency():
     # elastic: the temperature is conserved exactly by the collisions (no walls, no drag)
     assert np.allclose(A[:, 3], A[0, 3], rtol=1e-10)
     assert A[:, 4].sum() == 0
+
+
+@pytest.mark.parametrize("phi,g0", [(0.1, "cs"), (0.1, "local"), (0.2, "local")])
+def test_equilibrium_with_g0(phi, g0):
+    """Enskog's equilibrium closed forms with the pair correlation at contact: the
+    collisional pressure ``p_c/p_k = (2 pi/3) n sigma^3 g0`` (``4 phi g0``, e = 1) and the
+    collision frequency ``4 sqrt(pi) n sigma^2 g0 sqrt(T)`` per particle, ``g0`` the
+    Carnahan–Starling value at phi; as a constant (``"cs"``) or from the local densities
+    (``"local"``: in the uniform gas the running-average cell densities are the mean one, up to
+    their noise), within 4 standard errors of the chunk scatter, the bound never exceeded."""
+    g = _cs(phi)
+    n, A = _equilibrium_chunks(phi=phi, g0=g if g0 == "cs" else g0)
+    ratio = A[:, 0] / A[:, 1]
+    m, se = ratio.mean(), ratio.std(ddof=1) / math.sqrt(len(ratio))
+    ref = 2.0 * math.pi / 3.0 * n * g
+    assert abs(m - ref) < 4.0 * se, (m, se, ref)
+    assert se < 0.02 * ref
+    q = A[:, 2] / (4.0 * math.sqrt(math.pi) * n * g * np.sqrt(A[:, 3]))
+    m, se = q.mean(), q.std(ddof=1) / math.sqrt(len(q))
+    assert abs(m - 1.0) < 4.0 * se, (m, se)
+    assert se < 0.015
+    assert np.allclose(A[:, 3], A[0, 3], rtol=1e-10)
+    assert A[:, 4].sum() == 0
+
+
+def test_local_g0_at_the_midpoint():
+    """With a prescribed cell profile ``g0f`` (2 for ``y > 0``, 1 below, in a periodic cell of a
+    uniform elastic gas) the collisions counted by the midpoint ``y_i + sigma k_y/2`` of the
+    logged pairs are, per band of ``y``, twice those of the same configuration at ``g0 = 1``
+    above the step and as many below it: in the bulk and in the bands of width ``sigma`` on
+    either side of the step (there the majorant of a particle below the step must already be
+    2), within 4 standard errors (counting).  Short steps from the same velocities, so that
+    the reference is the same configuration and no correlations build up."""
+    N, H, n_fine, phi = 4000, 12.0, 48, 0.1
+    rng, y, v0, n = _box(N, H, 1.0, 21, phi)
+    order = np.empty(N, dtype=np.int64)
+    start = np.empty(n_fine, dtype=np.int64)
+    cnt = np.empty(n_fine, dtype=np.int64)
+    cell = np.empty(N, dtype=np.int64)
+    fill = np.empty(n_fine, dtype=np.int64)
+    dk.sort_cells(y, H, n_fine, order, start, cnt, cell, fill)
+    yf = -0.5 * H + (np.arange(n_fine) + 0.5) * H / n_fine
+    bands = ((1.0, 5.0), (0.0, 1.0), (-1.0, 0.0), (-5.0, -1.0))
+    ref = np.array([2.0, 2.0, 1.0, 1.0])
+    c = {}
+    for name, g0f in (("step", np.where(yf > 0.0, 2.0, 1.0)), ("one", np.ones(n_fine))):
+        c[name] = np.zeros(len(bands))
+        for _ in range(300):
+            log = np.zeros((3000, dk.N_LOG))
+            counts = np.zeros(4, dtype=np.int64)
+            nc, _ = dk.collide_esmc(y, v0.copy(), 0.05, n * n_fine / N, 1.0, 1.0, H, n_fine,
+                                    True, 0.0, rng, order, start, cnt, cell, 4,
+                                    np.zeros((4, dk.N_COLL)), False, log, counts, False, 1.0,
+                                    g0f)
+            assert nc < log.shape[0] and counts[3] == 0
+            ym = log[:nc, 7] + 0.5 * log[:nc, 3]
+            c[name] += [np.count_nonzero((ym > a) & (ym < b)) for a, b in bands]
+    q = c["step"] / c["one"]
+    se = q * np.sqrt(1.0 / c["step"] + 1.0 / c["one"])
+    assert np.all(c["one"] > 2000)
+    assert np.all(np.abs(q - ref) < 4.0 * se), (q, se)
+
+
+def test_g0_input_and_modes():
+    """``g0``: a number in (0, inf) or ``"local"`` with ``enskog = "esmc"``; bad values and
+    ``g0 != 1`` with the dilute modes are refused with an error naming ``g0`` and the allowed
+    range; ``g0 = 1`` is the default ESMC bit for bit; the local run reports its ``g0``
+    range, higher at the dense walls than at the centre."""
+    kw = dict(n_particles=600, t_transient=2.0, t_average=4.0, seed=5, on_unsteady="return")
+    args = (0.9, 10.0, 0.05, 12.0, 4)
+    for bad in (0.0, -1.0, math.nan, math.inf, "cs", True):
+        with pytest.raises(ParameterError, match="g0"):
+            run_couette(*args, enskog="esmc", g0=bad, **kw)
+    with pytest.raises(ParameterError, match=r"g0.*\(0, inf\)"):
+        run_couette(*args, enskog="esmc", g0=-2.0, **kw)
+    for ens in (False, True):
+        with pytest.raises(ParameterError, match="g0.*esmc"):
+            run_couette(*args, enskog=ens, g0=1.2, **kw)
+        with pytest.raises(ParameterError, match="g0.*esmc"):
+            run_couette(*args, enskog=ens, g0="local", **kw)
+    with pytest.raises(ParameterError, match="enskog_u_time"):
+        run_couette(*args, enskog="esmc", g0="local", enskog_u_time=0.001, **kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        a = run_couette(*args, enskog="esmc", **kw)
+        b = run_couette(*args, enskog="esmc", g0=1.0, **kw)
+        c = run_couette(*args, enskog="esmc", g0="local", enskog_u_time=1.0, **kw)
+    for key in a.fields:
+        np.testing.assert_array_equal(a.fields[key], b.fields[key])
+    assert "g0" not in a.params and c.params["g0"] == "local"
+    d = c.diagnostics
+    assert 1.0 < d["esmc_g0_min"] < _cs(0.05) < d["esmc_g0_max"] < _cs(0.5)
+    prof = d["esmc_g0_profile"]
+    assert len(prof) == 4 and min(prof[0], prof[-1]) > max(prof[1], prof[2])
 
 
 def _one_step_log(e, walls, gamma_dot=2.0, N=1500, H=12.0, n_fine=48, phi=0.1, seed=11,
@@ -219,8 +322,9 @@ def test_interface_and_existing_modes():
 
 def test_case_key_model_enskog_esmc(tmp_path):
     """``model.enskog = "esmc"`` with ``solver.method = "dsmc"`` runs the ESMC and stores the
-    collisional stress; with the moment solvers, or an unknown string, the error names the key
-    and the allowed values."""
+    collisional stress, with the local Carnahan–Starling ``g0`` when ``model.g0`` is unset
+    (``model.g0`` then holds the value at the mean phi); with the moment solvers, or an unknown
+    string, the error names the key and the allowed values."""
     import tomllib
 
     import h5py
@@ -232,11 +336,11 @@ def test_case_key_model_enskog_esmc(tmp_path):
 
     raw = tomllib.loads(_CASE.replace("phi = 0.01\n", 'phi = 0.01\nenskog = "esmc"\n'))
     case = case_from_dict(raw)
-    assert case.model.enskog is True and case.model.g0 == 1.0
+    assert case.model.enskog is True and case.model.g0 == pytest.approx(_cs(0.01), rel=1e-14)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         res = run_case(case, tmp_path / "esmc.h5")
-    assert res.params["enskog"] == "esmc"
+    assert res.params["enskog"] == "esmc" and res.params["g0"] == "local"
     with h5py.File(tmp_path / "esmc.h5", "r") as f:
         assert np.all(f["collisional_stress"]["Pc_yy"][()] > 0)
     bad = tomllib.loads(_CASE.replace("phi = 0.01\n", 'phi = 0.01\nenskog = "full"\n'))
@@ -273,18 +377,21 @@ def test_lees_edwards_esmc_matches_the_shift_in_uniform_shear():
     assert abs(pb - pa) < 4.0 * math.hypot(ea, eb) + 0.005 * abs(pa), (pa, ea, pb, eb)
 
 
-def test_mechanical_equilibrium_between_walls():
+@pytest.mark.parametrize("g0", [1.0, "local"])
+def test_mechanical_equilibrium_between_walls(g0):
     """An elastic gas at rest between specular walls (phi = 0.1, no shear, no drag): with the
     collisional transfer in the dynamics the *total* normal stress ``P_yy + P^c_yy`` is uniform
     and equals the normal stress the particles exert on the walls (counted from their wall
     hits), within 4 standard errors in every cell, while the kinetic ``P_yy`` alone is not
-    uniform (the excluded volume of the walls raises the density next to them)."""
+    uniform (the excluded volume of the walls raises the density next to them).  Also with the
+    local Carnahan–Starling ``g0`` (the pair's one ``g0`` at the midpoint keeps the momentum
+    exchange symmetric)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         r = run_couette(1.0, math.inf, 0.1, 8.0, 8, walls="specular", wall_speed=0.0,
                         initial_slope=0.0, T0_star=1.0, n_particles=3000, dt=0.05,
                         t_transient=5.0, t_average=200.0, seed=3, enskog="esmc",
-                        on_unsteady="return")
+                        g0=g0, enskog_u_time=2.0, on_unsteady="return")
     F, E, w = r.fields, r.errors, r.wall
     pw = 0.5 * (w["lower"]["normal_stress"] + w["upper"]["normal_stress"])
     pw_e = 0.5 * math.hypot(w["lower"]["normal_stress_err"], w["upper"]["normal_stress_err"])
@@ -293,3 +400,37 @@ def test_mechanical_equilibrium_between_walls():
     kin = F["P_yy"]
     assert min(kin[0], kin[-1]) > 1.05 * kin[1:-1].max()
     assert np.all(F["Pc_yy"] > 0.2 * kin)
+
+
+def test_case_key_model_g0_with_the_esmc(tmp_path):
+    """``model.g0`` with ``model.enskog = "esmc"``: a number is the ESMC's constant ``g0``
+    (1: the dilute ESMC), ``"local"`` the local Carnahan–Starling one; ``"local"`` without the
+    ESMC, another string, or a number outside (0, inf) is refused naming ``model.g0``; the
+    dilute DSMC modes still refuse ``g0 != 1``."""
+    import tomllib
+
+    from granhydro.case import case_from_dict, dsmc_g0
+    from granhydro.errors import CaseFileError
+    from tests.dsmc.test_couette import _CASE
+
+    def case(extra, method="dsmc"):
+        raw = tomllib.loads(_CASE.replace("phi = 0.01\n", "phi = 0.01\n" + extra))
+        if method != "dsmc":
+            del raw["dsmc"]
+            raw["solver"]["method"] = method
+        return case_from_dict(raw)
+
+    c = case('enskog = "esmc"\ng0 = 1.3\n')
+    assert c.model.g0 == 1.3 and dsmc_g0(c) == 1.3
+    c = case('enskog = "esmc"\ng0 = "local"\n')
+    assert dsmc_g0(c) == "local" and c.model.g0 == pytest.approx(_cs(0.01), rel=1e-14)
+    assert dsmc_g0(case('enskog = "esmc"\ng0 = 1\n')) == 1.0
+    assert dsmc_g0(case("enskog = true\n")) == 1.0
+    for extra, method in (('g0 = "local"\n', "dsmc"), ('enskog = true\ng0 = "local"\n', "dsmc"),
+                          ('enskog = true\ng0 = "local"\n', "moments"),
+                          ('enskog = "esmc"\ng0 = "cs"\n', "dsmc"),
+                          ('enskog = "esmc"\ng0 = -1.0\n', "dsmc"),
+                          ('enskog = "esmc"\ng0 = inf\n', "dsmc"),
+                          ('enskog = "esmc"\ng0 = nan\n', "dsmc")):
+        with pytest.raises(CaseFileError, match="model.g0"):
+            case(extra, method)

@@ -248,6 +248,24 @@ def test_shear_energy_balance_and_reproducibility():
     assert r3.values["T_star"] != r.values["T_star"]
 
 
+@pytest.mark.parametrize("shift", [False, True])
+def test_constant_g0_is_the_collision_rate_factor(shift):
+    """In a homogeneous state the Enskog collision rate is ``g0`` times the dilute one at the
+    same density (Chapman & Cowling, ch. 16), so ``(phi, g0 = 2)`` runs the trajectory of
+    ``(2 phi, g0 = 1)`` (the contact shift does not depend on the density): the same T*
+    series bit for bit (``n(0.1) = 2 n(0.05)`` exactly in floating point); ``g0 = 1`` is the
+    default, bit for bit."""
+    kw = dict(n_particles=300, dt=0.02, t_transient=10.0, t_average=40.0, seed=7,
+              T0_star=300.0, enskog_shift=shift, on_unsteady="return")
+    a = run_homogeneous_shear(0.9, 10.0, 0.05, g0=2.0, **kw)
+    b = run_homogeneous_shear(0.9, 10.0, 0.1, **kw)
+    np.testing.assert_array_equal(a.T_star_series, b.T_star_series)
+    assert a.values["T_star"] == b.values["T_star"] and a.params["g0"] == 2.0
+    c = run_homogeneous_shear(0.9, 10.0, 0.05, **kw)
+    d = run_homogeneous_shear(0.9, 10.0, 0.05, g0=1.0, **kw)
+    np.testing.assert_array_equal(c.T_star_series, d.T_star_series)
+
+
 def test_quenched_state_is_reported_not_hidden():
     """Strong drag (St = 2, e = 0.5): no ignited state; T* decays (collisions die out as
     sqrt(T), drag empties the distribution), so the solver must refuse a steady value."""
@@ -266,7 +284,8 @@ def test_quenched_state_is_reported_not_hidden():
     (dict(phi=0.0), "phi"), (dict(phi=0.6), "phi"), (dict(n_particles=10), "n_particles"),
     (dict(n_particles=100.5), "n_particles"), (dict(dt=0.0), "dt"), (dict(dt=-1.0), "dt"),
     (dict(t_average=0.0), "t_average"), (dict(on_unsteady="ignore"), "on_unsteady"),
-    (dict(e=float("nan")), "e"),
+    (dict(e=float("nan")), "e"), (dict(g0=0.0), "g0"), (dict(g0=-1.0), "g0"),
+    (dict(g0=float("nan")), "g0"), (dict(g0=float("inf")), "g0"), (dict(g0=True), "g0"),
 ])
 def test_bad_input(kwargs, name):
     args = dict(e=0.9, St=10.0, phi=0.01)

@@ -206,7 +206,7 @@ def test_cli_enskog_flags(capsys):
     (("--enskog", "--critical"), ("--critical", "Boltzmann", "--no-enskog")),
     (("--enskog", "--cooling"), ("--cooling", "Boltzmann")),
     (("--enskog", "--branch", "unstable"), ("unstable", "Boltzmann")),
-    (("--method", "dsmc", "--g0", "1.2"), ("--g0", "dilute")),
+    (("--method", "dsmc", "--g0", "nan"), ("--g0", "finite number > 0")),
 ])
 def test_cli_enskog_errors(capsys, argv, words):
     code = main(["shear", "--e", "0.9", "--St", "10", "--phi", "0.05", *argv])
@@ -214,6 +214,16 @@ def test_cli_enskog_errors(capsys, argv, words):
     assert code == 2 and len(err.splitlines()) == 1, err
     for w in words:
         assert w in err, (w, err)
+
+
+def test_cli_dsmc_g0(capsys):
+    """``--method dsmc --g0 G``: the homogeneous DSMC at the collision rate ``G`` times the
+    dilute one (:func:`granhydro.dsmc.run_homogeneous_shear` ``g0``); the JSON reports it."""
+    argv = ["shear", "--e", "0.9", "--St", "10", "--phi", "0.05", "--method", "dsmc",
+            "--particles", "200", "--t-average", "40", "--g0", "1.2", "--json"]
+    assert main(argv) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["g0"] == 1.2 and d["dsmc"]["g0"] == 1.2
 
 
 def test_cli_dsmc_enskog_shift_default_and_cold_state(capsys):

@@ -68,8 +68,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
                           "results")
     ens.add_argument("--g0", type=float, default=None,
                      help="pair correlation at contact (default: Carnahan-Starling "
-                          "(1 - phi/2)/(1 - phi)^3 with --enskog, 1 with --no-enskog; the "
-                          "DSMC is dilute, g0 = 1: compare it with --g0 1)")
+                          "(1 - phi/2)/(1 - phi)^3 with --enskog, 1 with --no-enskog; with "
+                          "--method dsmc the default is 1, dilute, and a value multiplies the "
+                          "collision rate, the homogeneous Enskog rate: compare the two with "
+                          "the same --g0)")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--critical", action="store_true",
                       help="print the critical Stokes number St_c of the ignited branch")
@@ -130,15 +132,14 @@ def _run_dsmc(args: argparse.Namespace) -> int:
     from ..resources import check_particles
 
     check_particles(args.particles)
-    if args.g0 is not None and args.g0 != 1.0:
-        raise ParameterError(f"--g0 = {args.g0:g}: the DSMC is dilute (g0 = 1)")
+    g0 = 1.0 if args.g0 is None else float(args.g0)   # the DSMC's default is dilute
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RuntimeWarning)
         # NoSteadyStateError propagates: the dispatcher exits 2 with its message
         r = run_homogeneous_shear(args.e, args.St, args.phi, n_particles=args.particles,
                                   dt=args.dt, t_transient=args.t_transient,
                                   t_average=args.t_average, seed=args.seed,
-                                  enskog_shift=args.enskog,
+                                  enskog_shift=args.enskog, g0=g0,
                                   progress=sys.stderr.isatty())
     for w in caught:
         print(f"granhydro shear: warning: {w.message}", file=sys.stderr)
@@ -162,7 +163,7 @@ def _run_dsmc(args: argparse.Namespace) -> int:
                    mu_star_convention="material density rho_p = rho/phi", method="dsmc",
                    model="DSMC", sources="exact", residual=None,
                    enskog=bool(args.enskog), enskog_order="exact" if args.enskog else "off",
-                   g0=1.0, s=s_shift,
+                   g0=g0, s=s_shift,
                    # the particles' stress is the kinetic one (from velocities); the
                    # collisional stress is not measured by this command
                    stress="kinetic", mu_star_kinetic=v["mu_star"], N1_kinetic=v["N1"],
@@ -171,13 +172,15 @@ def _run_dsmc(args: argparse.Namespace) -> int:
                    gamma_dot_over_nu0=g_nu0, gamma_dot_over_nu0_err=0.5 * g_nu0 * er["T_star"]
                    / v["T_star"], branch="ignited", state=r.state,
                    dsmc={k: r.params[k] for k in ("n_particles", "dt", "t_transient",
-                                                  "t_average", "seed", "enskog_shift")},
+                                                  "t_average", "seed", "enskog_shift",
+                                                  "g0")},
                    diagnostics=r.diagnostics)
         print(_dumps(out))
         return 0
     print(f"uniform shear (DSMC, N = {r.params['n_particles']}, dt = {r.params['dt']:g}, "
           f"t_average = {r.params['t_average']:g}/gamma_dot, seed {r.params['seed']}"
-          f"{', Enskog shift' if args.enskog else ', no Enskog shift'}): e = {args.e:g}, "
+          f"{', Enskog shift' if args.enskog else ', no Enskog shift'}, g0 = {g0:.6g}): "
+          f"e = {args.e:g}, "
           f"St = {_fmt_St(args.St)}, phi = {args.phi:g}")
     for k, label in (("T_star", "T*"), ("mu_star", "mu*"), ("N1", "N1"), ("N2", "N2"),
                      ("alpha2", "alpha2")):

@@ -1111,7 +1111,9 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     the final average are stored as ``errors/<field>`` (shape (N,)); attributes ``method =
     "dsmc"``, ``dsmc`` (JSON diagnostics and wall fluxes).  ``model.enskog = true`` runs the
     Enskog-shift collisions (:func:`run_couette` ``enskog``), ``model.enskog = "esmc"`` the
-    Enskog simulation Monte Carlo (``enskog="esmc"``); both add the groups
+    Enskog simulation Monte Carlo (``enskog="esmc"``, with ``g0`` from
+    :func:`granhydro.case.dsmc_g0`: Carnahan–Starling at the local density unless
+    ``model.g0`` gives a number); both add the groups
     ``collisional_stress/<name>`` and ``collisional_stress_errors/<name>`` for the names of
     ``ENSKOG_FIELDS`` (``Pc_ab`` and ``Ptot_ab``; the stored ``P_ab`` fields are kinetic).
 
@@ -1140,9 +1142,15 @@ def run_case(case, model, out: str | Path, progress: bool = False,
 
     d = dict(case.dsmc or {})
     walls = "periodic" if model.periodic else model.walls
-    if model.g0 != 1.0:
+    from ..case import dsmc_g0
+
+    ens = (case.raw.get("model") or {}).get("enskog")
+    ens = "esmc" if ens == "esmc" and model.enskog else bool(model.enskog)
+    g0 = dsmc_g0(case) if ens == "esmc" else model.g0
+    if ens != "esmc" and g0 != 1.0:
         raise ParameterError(f"the DSMC is dilute (g0 = 1), also with its Enskog shift; "
-                             f"model.g0 = {model.g0:g}: set model.g0 = 1 or leave it out")
+                             f"model.g0 = {g0:g}: set model.g0 = 1, leave it out, or use "
+                             "model.enskog = \"esmc\" (the Enskog simulation Monte Carlo)")
     kw = dict(walls=walls, chi=model.chi, T_w_star=model.T_w_star, T0_star=case.T_star,
               n_particles=int(d.get("n_particles", 20000)), dt=float(d.get("dt", 0.02)),
               t_transient=float(d.get("t_transient", UNIFORM_TRANSIENT)),
@@ -1158,8 +1166,8 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     from ..resources import check_particles
 
     check_particles(kw["n_particles"], "dsmc.n_particles")
-    ens = (case.raw.get("model") or {}).get("enskog")
-    ens = "esmc" if ens == "esmc" and model.enskog else bool(model.enskog)
+    if ens == "esmc":
+        kw["g0"] = g0
     res = run_replicas(model.e, model.St, model.phi, model.H, model.N, on_unsteady="return",
                        progress=bool(progress), enskog=ens,
                        replicas=int(d.get("replicas") or 1), **kw)

@@ -193,8 +193,8 @@ def run_homogeneous_shear(e: float, St: float, phi: float, *, n_particles: int =
                           dt: float = 0.02, t_transient: float | None = None,
                           t_average: float = 1000.0, seed: int = 0,
                           enskog_shift: bool = False, T0_star: float | None = None,
-                          on_unsteady: str = "raise", progress: bool = False
-                          ) -> HomogeneousShearResult:
+                          on_unsteady: str = "raise", progress: bool = False,
+                          g0: float = 1.0) -> HomogeneousShearResult:
     """DSMC of uniform shear of an inelastic hard-sphere suspension (docs/theory.md §1, docs/homogeneous.md).
 
     Peculiar velocities ``C`` stream exactly under shear and Stokes drag
@@ -224,6 +224,12 @@ def run_homogeneous_shear(e: float, St: float, phi: float, *, n_particles: int =
         Seed of the ``numpy.random.Generator`` (PCG64) driving the whole run.
     enskog_shift : bool
         Use the dilute-Enskog contact shift ``g = C1 - C2 - gamma_dot sigma k_y e_x``.
+    g0 : float
+        Pair correlation at contact, in (0, inf): the Enskog collision rate is ``g0`` times the
+        dilute one (Chapman & Cowling, ch. 16), and in a homogeneous state, where the density
+        and so ``g0`` are uniform, that is all ``g0`` changes; with ``enskog_shift`` the run is
+        the uniform-shear Enskog equation (docs/enskog.md §4.3).  Default 1: the dilute DSMC,
+        bit for bit.  The stresses reported are the kinetic ones.
     T0_star : float, optional
         Initial Maxwellian temperature ``T*``; default the linear G10 estimate.
     on_unsteady : {"raise", "return"}
@@ -247,6 +253,9 @@ def run_homogeneous_shear(e: float, St: float, phi: float, *, n_particles: int =
     """
     e, phi, N, dt = _validate(e, phi, n_particles, dt, t_transient, t_average)
     St = check_range("St", St, 0.0, None)  # St = inf (no drag) is allowed
+    if isinstance(g0, (bool, np.bool_)):
+        raise ParameterError(f"g0 must be a number in (0, inf), got {g0!r}")
+    g0 = check_range("g0", g0, 0.0, math.inf)
     if on_unsteady not in ("raise", "return"):
         raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
     est = grad_linear_estimate(e, St, phi)
@@ -264,7 +273,7 @@ def run_homogeneous_shear(e: float, St: float, phi: float, *, n_particles: int =
     u2 = units.shear_unit(_GAMMA, _SIGMA)
     v = _maxwellian(rng, N, T0_star * u2)
     n = units.number_density(phi, _SIGMA)
-    pair_factor = n / (N - 1)
+    pair_factor = n * g0 / (N - 1)     # the Enskog rate: g0 times the dilute one
     h = dt / _GAMMA  # internal time step
     n_tr = int(round(t_transient / dt))
     n_av = int(round(t_average / dt))
@@ -316,7 +325,7 @@ def run_homogeneous_shear(e: float, St: float, phi: float, *, n_particles: int =
                       f"({tau * dt:.3g}/gamma_dot) in t_average = {t_average:g}; standard errors "
                       "are unreliable, increase t_average", RuntimeWarning, stacklevel=2)
     params = dict(e=e, St=St, phi=phi, n_particles=N, dt=dt, t_transient=t_transient,
-                  t_average=t_average, seed=seed, enskog_shift=bool(enskog_shift))
+                  t_average=t_average, seed=seed, enskog_shift=bool(enskog_shift), g0=g0)
     n_coll_av = int(counts[0]) - counts_tr
     diag = dict(drift_t=z, drift_change=change, n_blocks=nb, tau_int=tau * dt, n_collisions=int(counts[0]),
                 collision_rate_per_particle=2.0 * n_coll_av / (N * t_average),
