@@ -136,6 +136,9 @@ def main(argv=None) -> None:
     ap.add_argument("--phi", type=float, default=None,
                     help="--esmc: mean volume fraction (default the case's 0.01; H = 20 "
                          "mean free paths)")
+    ap.add_argument("--first-seed", type=int, default=0,
+                    help="--esmc --g0/--phi: start at the seed of this index (seed + 1000 i), "
+                         "to add seeds to the rows already in the CSV")
     ap.add_argument("--boltzmann", action="store_true",
                     help="--esmc --phi: Boltzmann DSMC runs instead (reference of the ratios)")
     ap.add_argument("--dt", type=float, default=None,
@@ -317,7 +320,7 @@ def esmc_g0(a, t_av: float, out: Path) -> None:
     if not a.reuse:
         g0 = _g0_value(a.g0, phi)
         new = []
-        for s in range(a.seeds):
+        for s in range(a.first_seed, a.first_seed + a.seeds):
             seed = int(d["seed"]) + 1000 * s
             t0 = time.perf_counter()
             if a.boltzmann:
