@@ -37,7 +37,8 @@ with ``--phi`` adds Boltzmann DSMC rows of that phi to the same file (the refere
 ratios at phi != 0.01).
 ``--quick`` is a 10x shorter smoke run written to /tmp; ``--reuse`` prints the table of the
 existing CSV without running; ``--moments`` the same table from the Couette moment scheme
-(G14, Boltzmann level and Enskog terms at ``g0 = 1``; a few seconds); ``--figure`` draws
+(G14, Boltzmann level and Enskog terms at ``g0 = 1``, or ``--g0``, at ``--phi``; a few
+seconds); ``--figure`` draws
 ``docs/figures/dsmc_couette_enskog.png`` from the stored profiles and the moment scheme.
 """
 
@@ -157,7 +158,7 @@ def main(argv=None) -> None:
                ROOT / "docs" / "figures" / "dsmc_couette_enskog.png")
         return
     if a.moments:
-        moments()
+        moments(a.phi, _g0_value(a.g0, 0.01 if a.phi is None else a.phi))
         return
     if a.seeds < (1 if a.esmc else 2):
         ap.error("--seeds must be at least 2 (the standard errors come from the seed scatter)")
@@ -402,9 +403,10 @@ def summarise(rows: list[dict]) -> None:
         print(f"| {k} | {ma:.5g} ± {ea:.2g} | {mb:.5g} ± {eb:.2g} | {rat} |")
 
 
-def _moment_states() -> dict:
+def _moment_states(phi: float | None = None, g0: float = 1.0) -> dict:
     """Steady states of the Couette moment scheme (``cases/couette_suspension.toml``, G14,
-    second-order sources) at the Boltzmann level and with the Enskog terms at ``g0 = 1``:
+    second-order sources; at mean volume fraction ``phi`` with H = 20 mean free paths if
+    given) at the Boltzmann level and with the Enskog terms at ``g0`` (default 1):
     ``{enskog: (model, primitive state (nf, N), P^c_xy, P^c_yy)}``."""
     import dataclasses
     import importlib.util
@@ -415,30 +417,35 @@ def _moment_states() -> dict:
     mec = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mec)
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
+    m0 = case.model
+    if phi is not None:
+        m0 = dataclasses.replace(m0, phi=phi, H=20.0 * units.mean_free_path(
+            units.number_density(phi)))
     out = {}
     for ens in (False, True):
-        m = dataclasses.replace(case.model, enskog=ens, g0=1.0)
+        m = dataclasses.replace(m0, enskog=ens, g0=g0 if ens else 1.0)
         U = steady_state(m, T_star=case.T_star).state
         pc = mec.collisional_flux(m, U) if ens else (np.zeros(m.N), np.zeros(m.N))
         out[ens] = (m, U, *pc)
     return out
 
 
-def moments() -> None:
+def moments(phi: float | None = None, g0: float = 1.0) -> None:
     """The same table from the Couette moment scheme (:func:`_moment_states`), centre and walls
     evaluated as for the DSMC.  The scheme's collisional flux gives only the y row of ``P^c``:
     ``N1``, ``N2`` are kinetic."""
     from types import SimpleNamespace
 
     res = {}
-    for ens, (m, U, pcxy, pcyy) in _moment_states().items():
+    for ens, (m, U, pcxy, pcyy) in _moment_states(phi, g0).items():
         F = dict(rho=U[0], u_x=U[1], P_xx=U[3], P_yy=U[4], P_zz=U[5], P_xy=U[6])
         if ens:
             z = np.zeros_like(pcxy)
             F.update(Pc_xx=z, Pc_yy=pcyy, Pc_zz=z, Pc_xy=pcxy)   # x and z rows not available
         c = _centre(SimpleNamespace(fields=F, y=np.arange(m.N), params=dict(H=m.H, phi=m.phi)), 2)
         res[ens] = {k: c[k] for k in KEYS if k not in ("N1_total", "N2_total")}
-    print("\n| quantity | Boltzmann G14 | Enskog G14 (g0 = 1) | ratio |\n|---|---|---|---|")
+    print(f"\nphi = {m.phi:g}, H = {m.H:.4g} sigma\n"
+          f"| quantity | Boltzmann G14 | Enskog G14 (g0 = {g0:.6g}) | ratio |\n|---|---|---|---|")
     for k, a in res[False].items():
         b = res[True][k]
         print(f"| {k} | {a:.5g} | {b:.5g} | " + (f"{b / a:.4f} |" if a != 0 else "— |"))
