@@ -365,25 +365,33 @@ def esmc_g0(a, t_av: float, out: Path) -> None:
     groups: dict[tuple, list] = {}
     for r in R:
         groups.setdefault((r["enskog"], r["g0"]), []).append(r)
-    ref = groups.get(("esmc", "1.0")) or groups.get(("boltzmann", "1.0"))
     names = list(groups)
-    print(f"\nphi = {phi:g}; ratios against "
-          + ("the g0 = 1 ESMC" if groups.get(("esmc", "1.0")) else "the Boltzmann DSMC")
-          + "; errors: seed scatter/sqrt(n) (n = 1: —)")
+    refs = [(nm, lab) for nm, lab in ((("esmc", "1.0"), "ESMC g0 = 1"),
+                                      (("boltzmann", "1.0"), "Boltzmann DSMC")) if nm in groups]
+    print(f"\nphi = {phi:g}; errors: seed scatter/sqrt(n) (n = 1: none); ratios of the means "
+          "(errors combined)")
     print("| quantity | " + " | ".join(f"{e} g0 = {g} (n = {len(groups[(e, g)])})"
-                                       for e, g in names) + " | ratios |")
-    print("|---" * (len(names) + 2) + "|")
+                                       for e, g in names) + " | "
+          + " | ".join(f"ratios to {lab}" for _, lab in refs) + " |")
+    print("|---" * (len(names) + 1 + len(refs)) + "|")
     for k in ESMC_KEYS + ("g0_wall", "g0_centre"):
-        cells, rats = [], []
-        mr, er = ms([r.get(k, "nan") or "nan" for r in ref]) if ref else (math.nan,) * 2
-        for nm in names:
-            m, e = ms([r.get(k, "nan") or "nan" for r in groups[nm]])
-            cells.append(f"{m:.5g} ± {e:.2g}" if math.isfinite(e) else f"{m:.5g}")
-            if groups[nm] is not ref and mr and math.isfinite(mr) and math.isfinite(m):
+        stats = {nm: ms([r.get(k, "nan") or "nan" for r in groups[nm]]) for nm in names}
+        cells = [f"{m:.5g} ± {e:.2g}" if math.isfinite(e) else f"{m:.5g}"
+                 for m, e in stats.values()]
+        cols = []
+        for ref, _ in refs:
+            mr, er = stats[ref]
+            rats = []
+            for nm in names:
+                m, e = stats[nm]
+                if nm == ref or not (mr and math.isfinite(mr) and math.isfinite(m)):
+                    continue
                 q = m / mr
                 eq = abs(q) * math.hypot(e / m if m else math.nan, er / mr)
-                rats.append(f"{q:.4f} ± {eq:.4f}" if math.isfinite(eq) else f"{q:.4f}")
-        print(f"| {k} | " + " | ".join(cells) + " | " + ", ".join(rats) + " |")
+                rats.append(f"{nm[0]} {nm[1][:6]}: " + (f"{q:.4f} ± {eq:.4f}"
+                                                        if math.isfinite(eq) else f"{q:.4f}"))
+            cols.append(", ".join(rats))
+        print(f"| {k} | " + " | ".join(cells) + " | " + " | ".join(cols) + " |")
 
 
 def summarise(rows: list[dict]) -> None:
