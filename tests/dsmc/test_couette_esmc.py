@@ -173,6 +173,14 @@ def test_g0_input_and_modes():
     assert 1.0 < d["esmc_g0_min"] < _cs(0.05) < d["esmc_g0_max"] < _cs(0.5)
     prof = d["esmc_g0_profile"]
     assert len(prof) == 4 and min(prof[0], prof[-1]) > max(prof[1], prof[2])
+    # more sampling cells (64) than collision cells (48): the profile is still Carnahan-Starling
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        f = run_couette(0.9, 10.0, 0.05, 12.0, 64, enskog="esmc", g0="local", enskog_u_time=1.0,
+                        **kw).diagnostics
+    assert len(f["esmc_g0_profile"]) == 64
+    assert f["esmc_g0_min"] <= min(f["esmc_g0_profile"]) <= max(f["esmc_g0_profile"]) \
+        <= f["esmc_g0_max"]
 
 
 def _one_step_log(e, walls, gamma_dot=2.0, N=1500, H=12.0, n_fine=48, phi=0.1, seed=11,

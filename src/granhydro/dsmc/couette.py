@@ -877,15 +877,16 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         diag["esmc_bound_violations"] = int(counts[3])
         if local_g0:
             # the local g0 of the collision cells at the end of the run (running averages),
-            # and the sampling-cell profile of it (cell means)
+            # and its sampling-cell profile: the overlap-weighted mean of the collision cells
             gl = np.array([g0_carnahan_starling(min(x, PHI_LOCAL_MAX)) for x in
                            (math.pi / 6.0) * (n * n_fine / N) * esmc_dens])
             diag["esmc_g0_min"] = float(gl.min())
             diag["esmc_g0_max"] = float(gl.max())
-            yf = -0.5 * H + (np.arange(n_fine) + 0.5) * (H / n_fine)
-            kc = np.clip(((yf + 0.5 * H) / dy).astype(np.int64), 0, n_cells - 1)
-            diag["esmc_g0_profile"] = (np.bincount(kc, gl, n_cells)
-                                       / np.maximum(np.bincount(kc, None, n_cells), 1)).tolist()
+            ef = np.linspace(-0.5 * H, 0.5 * H, n_fine + 1)
+            ec = np.linspace(-0.5 * H, 0.5 * H, n_cells + 1)
+            ov = np.clip(np.minimum(ec[1:, None], ef[None, 1:])
+                         - np.maximum(ec[:-1, None], ef[None, :-1]), 0.0, None)
+            diag["esmc_g0_profile"] = (ov @ gl / ov.sum(axis=1)).tolist()
     if target_error is not None:
         diag["chunks"] = chunks
         diag["target_met"] = bool(chunks[-1]["standard_error"] <= target_error
