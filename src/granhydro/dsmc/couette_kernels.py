@@ -527,10 +527,11 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
     with ``g0f``, the value ``g0f[m]`` of the collision cell ``m`` that contains the midpoint
     ``y_i + sigma k_y/2`` of the two centres (standard Enskog theory, Chapman & Cowling, ch. 16:
     ``g0`` at the local density of the contact point, as in Montanero & Santos (1996); symmetric
-    in ``i, j``, so the pair is still counted once).  A contact point beyond a wall has no partner (excluded volume); in a Lees–Edwards
-    cell the partner image beyond ``+/-H/2`` has ``c_x +/- shift_le``.  The collision rule is
-    that of docs/theory.md §1, ``c_i -= D``, ``c_j += D``, ``D = (1+e)/2 (g.k) k``, so the
-    momentum ``D`` is carried from ``y_i`` to ``y_j`` (the collisional transfer).
+    in ``i, j``, so the pair is still counted once).  A contact point beyond a wall has no
+    partner (excluded volume); in a Lees–Edwards cell the partner image beyond ``+/-H/2`` has
+    ``c_x +/- shift_le``.  The collision rule is that of docs/theory.md §1, ``c_i -= D``,
+    ``c_j += D``, ``D = (1+e)/2 (g.k) k``, so the momentum ``D`` is carried from ``y_i`` to
+    ``y_j`` (the collisional transfer).
 
     Sampling (thinning): per particle a Poisson stream of candidates at the rate
     ``(1/2) pf_fine g0c sigma^2 4 pi C_i W_i G_i`` (``C_i`` the largest count of the fine
