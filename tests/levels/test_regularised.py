@@ -8,7 +8,9 @@
   of p/mu; the residuals are collision-model independent);
 * the linear production rates nu_m, nu_R of the exact integrator: a Monte-Carlo evaluation of
   the collision integral;
-* homogeneous states: the corrections vanish and R14's rates equal G14's.
+* homogeneous states: the corrections vanish and R14's rates equal G14's; at q = 0 (every
+  homogeneous state) R14's kernel is its first version's, so the linearisation about
+  uniform shear is unchanged.
 """
 
 from __future__ import annotations
@@ -210,40 +212,70 @@ def test_corrections_vanish_in_homogeneous_states(rng):
         assert np.all(out == 0.0)
 
 
-def test_hydrodynamic_gradients_are_dropped(rng):
-    """The kernel does not see d rho, d T (at fixed Pi), d u_x, d u_y (eq. (R3))."""
+def test_hydrodynamic_gradients_are_dropped_in_m_only(rng):
+    """eq. (R3): m does not see d rho, d T (at fixed Pi); no output sees d u_x, d u_y; the
+    first version (gradients of Pi, q, alpha2 only) sees d rho, d T nowhere."""
     for _ in range(5):
         u = smooth_profiles(rng, "G14")(rng.uniform(-1, 1))
         du = rng.normal(size=10)
         ref, _, _ = _kernel(u, du)
+        ref0 = np.empty(6)
+        RG.regularised_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0, ref0)
         dv = du.copy()
-        dv[0:3] += rng.normal(size=3)       # d rho, d u_x, d u_y
-        dv[3:6] += rng.normal()             # d tr P at fixed d Pi
+        dv[1:3] += rng.normal(size=2)       # d u_x, d u_y
         got, _, _ = _kernel(u, dv)
         assert np.allclose(got, ref, rtol=1e-12, atol=1e-14)
+        dv[0] += rng.normal()               # d rho
+        dv[3:6] += rng.normal()             # d tr P at fixed d Pi
+        got, _, _ = _kernel(u, dv)
+        assert np.allclose(got[:4], ref[:4], rtol=1e-12, atol=1e-14)
+        assert not np.allclose(got[4:], ref[4:], rtol=1e-6)
+        got0 = np.empty(6)
+        RG.regularised_flux_nonequilibrium(u, dv, 0.8, 1.0, 1.0, 1.0, got0)
+        assert np.allclose(got0, ref0, rtol=1e-12, atol=1e-14)
 
 
 def test_full_residual_keeps_the_density_gradient(rng):
-    """The analysis kernel with the rho and T gradients (docs/regularised.md §4) equals the
-    tensor forms on profiles with every field varying."""
+    """On profiles with every field varying, against the tensor forms: the analysis kernel
+    with the rho and T gradients (docs/regularised.md §4) in all six moments, and R14's
+    kernel in R (eq. (R8) with its rho, T gradients); R14's m is the tensor form at
+    fixed rho and T."""
     for _ in range(3):
         U = smooth_profiles(rng, "G14")
         y0 = rng.uniform(-1, 1)
         u = U(y0)
         out = np.empty(6)
         RG.regularised_flux_full(u, d6(U, y0), 0.8, 1.0, 1.0, 1.0, out)
-        _, nu_m, nu_R = _kernel(u, np.zeros(10))
+        r14, nu_m, nu_R = _kernel(u, d6(U, y0))
         res_m, res_w = _reference_residuals(U, y0)
         ref = np.array([res_m[1, 0, 0], res_m[1, 1, 1], res_m[1, 2, 2], res_m[1, 0, 1],
                         res_w[0, 1], res_w[1, 1]])
-        got = -out * np.array([nu_m] * 4 + [nu_R] * 2)
-        assert np.allclose(got, ref, rtol=1e-7, atol=1e-9), (got, ref)
+        scale = np.array([nu_m] * 4 + [nu_R] * 2)
+        assert np.allclose(-out * scale, ref, rtol=1e-7, atol=1e-9), (-out * scale, ref)
+        assert np.allclose(-r14[4:] * nu_R, ref[4:], rtol=1e-7, atol=1e-9)
+        assert not np.allclose(-r14[:4] * nu_m, ref[:4], rtol=1e-4)
+
+
+def test_linearisation_about_homogeneous_states_is_the_first_versions(rng):
+    """The rho, T gradient terms of R are products with q (eq. (R8)): at any state with
+    q = 0 (every homogeneous state) R14's kernel, linear in the gradients, equals the
+    first version's for every gradient, so the dispersion about uniform shear (§4) is
+    unchanged."""
+    for _ in range(5):
+        u = smooth_profiles(rng, "G14")(rng.uniform(-1, 1))
+        u[7:9] = 0.0
+        du = rng.normal(size=10)
+        a, _, _ = _kernel(u, du)
+        b = np.empty(6)
+        RG.regularised_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0, b)
+        assert np.allclose(a, b, rtol=1e-13, atol=1e-15)
 
 
 def test_closed_forms_of_docs(rng):
-    """docs/regularised.md eqs. (R7), (R8): with d rho = d T = 0,
-    Res_m = 3 [theta d_<i Pi_jk> - Pi_<ij d_l Pi_k>l / rho] and
-    Res_w = 28/5 [theta d_<i q_j> - q_<i d_l Pi_j>l / rho] - 14/(3 rho) Pi_ij d_k q_k."""
+    """docs/regularised.md eqs. (R7), (R8), any gradients:
+    Res_m = 3 [theta d_<i Pi_jk> - Pi_<ij d_l Pi_k>l / rho] (d rho, d T dropped) and
+    Res_w = 28/5 [theta d_<i q_j> + q_<i d_j> theta - theta q_<i d_j> ln rho
+    - q_<i d_l Pi_j>l / rho] - 14/(3 rho) Pi_ij d_k q_k."""
     for _ in range(4):
         u = smooth_profiles(rng, "G14")(rng.uniform(-1, 1))
         du = rng.normal(size=10)
@@ -256,7 +288,9 @@ def test_closed_forms_of_docs(rng):
         divPi = dPi[:, 1]
         R7 = 3 * (T * _st3(np.einsum("i,jk->ijk", ey, dPi))
                   - _st3(np.einsum("ij,k->ijk", Pi, divPi)) / rho)
-        R8 = (28 / 5 * (T * _st2(np.outer(ey, dq)) - _st2(np.outer(q, divPi)) / rho)
+        dT = (dtr - T * du[0]) / rho       # d theta from d rho and d tr P / 3
+        R8 = (28 / 5 * (T * _st2(np.outer(ey, dq)) - _st2(np.outer(q, divPi)) / rho
+                        + (dT - T * du[0] / rho) * _st2(np.outer(q, ey)))
               - 14 / (3 * rho) * Pi * dq[1])
         ref = np.array([R7[1, 0, 0], R7[1, 1, 1], R7[1, 2, 2], R7[1, 0, 1], R8[0, 1], R8[1, 1]])
         got = -out * np.array([nu_m] * 4 + [nu_R] * 2)

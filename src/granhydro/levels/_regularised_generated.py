@@ -30,7 +30,7 @@ def rates(e):
 @njit(cache=True, nogil=True)
 def regularised_flux(u, du, e, sigma, m, g0, out):
     """out = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy) at the state u with gradient
-    du (G14 layout), eq. (R4) of docs/regularised.md; R14: gradients of Pi, q, alpha2 only."""
+    du (G14 layout), eq. (R4) of docs/regularised.md; R14: rho, T gradients in R, not in m."""
     rho = u[0]
     u_x = u[1]
     u_y = u[2]
@@ -73,21 +73,25 @@ def regularised_flux(u, du, e, sigma, m, g0, out):
     r14 = 2*r7
     r15 = 6*r2
     r16 = 8*d_P_zz
-    r17 = r11/nu_R
-    r18 = 9*d_q_y
-    r19 = 4*q_y
+    r17 = 8*d_P_xx
+    r18 = 2*q_x
+    r19 = d_rho*r11
+    r20 = r18*r19
+    r21 = r11/nu_R
+    r22 = 9*d_q_y
+    r23 = 8*q_y*r19
     out[0] = -r13*(r0 - r1 + r10 - 24*r2 - 11*r3 - 4*r4 - r6 + 8*r7)
     out[1] = (1/5)*r12*(P_xx*r5 - r0 - 4*r1 + r14 - r15 - 4*r3 - r4 + r6 + 2*r8 + 2*r9)
     out[2] = -r13*(P_zz*r16 - 4*r0 - 11*r1 + r10 - r14 + r15 - r3 + r4)
-    out[3] = -r13*(17*P_xx*d_P_xy + 8*P_xy*d_P_xx - 16*P_xy*d_P_yy + P_xy*r16 - 4*P_yy*d_P_xy + 11*P_zz*d_P_xy)
-    out[4] = -14/15*r17*(P_xx*d_q_x - 5*P_xy*d_q_y + P_yy*d_q_x + P_zz*d_q_x + d_P_xx*q_x - 3*d_P_xy*q_y - 2*d_P_yy*q_x + d_P_zz*q_x)
-    out[5] = -14/45*r17*(P_xx*r18 - 6*P_yy*d_q_y + P_zz*r18 + d_P_xx*r19 + 6*d_P_xy*q_x - 8*d_P_yy*q_y + d_P_zz*r19)
+    out[3] = -r13*(17*P_xx*d_P_xy - 16*P_xy*d_P_yy + P_xy*r16 + P_xy*r17 - 4*P_yy*d_P_xy + 11*P_zz*d_P_xy)
+    out[4] = (14/15)*r21*(-P_xx*d_q_x + P_xx*r20 + 5*P_xy*d_q_y - P_yy*d_q_x + P_yy*r20 - P_zz*d_q_x + P_zz*r20 - d_P_xx*r18 + 3*d_P_xy*q_y + d_P_yy*q_x - q_x*r5)
+    out[5] = -14/45*r21*(P_xx*r22 - P_xx*r23 - 6*P_yy*d_q_y - P_yy*r23 + P_zz*r22 - P_zz*r23 + 6*d_P_xy*q_x - 4*d_P_yy*q_y + q_y*r16 + q_y*r17)
 
 
 @njit(cache=True, nogil=True)
 def regularised_flux_full(u, du, e, sigma, m, g0, out):
     """out = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy) at the state u with gradient
-    du (G14 layout), eq. (R4) of docs/regularised.md; analysis only: + the rho and T gradients, ill-posed in shear (docs/regularised.md §4)."""
+    du (G14 layout), eq. (R4) of docs/regularised.md; analysis only: + the rho and T gradients in m, ill-posed in shear (docs/regularised.md §4)."""
     rho = u[0]
     u_x = u[1]
     u_y = u[2]
@@ -155,5 +159,62 @@ def regularised_flux_full(u, du, e, sigma, m, g0, out):
     out[4] = (14/15)*r32*(-P_xx*d_q_x + 5*P_xy*d_q_y - P_yy*d_q_x - P_zz*d_q_x - d_P_xx*r31 + 3*d_P_xy*q_y + d_P_yy*q_x - d_P_zz*r31 + r16*r31 + r18*r31 + r29*r31)
     out[5] = -14/45*r32*(P_xx*r33 - 6*P_yy*d_q_y + P_zz*r33 + d_P_xx*r34 + 6*d_P_xy*q_x - 4*d_P_yy*q_y + d_P_zz*r34 - r16*r34 - r18*r34 - r29*r34)
 
+
+@njit(cache=True, nogil=True)
+def regularised_flux_nonequilibrium(u, du, e, sigma, m, g0, out):
+    """out = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy) at the state u with gradient
+    du (G14 layout), eq. (R4) of docs/regularised.md; analysis only: gradients of Pi, q, alpha2 in m and R (R14's first version, docs/regularised.md §4, §6)."""
+    rho = u[0]
+    u_x = u[1]
+    u_y = u[2]
+    P_xx = u[3]
+    P_yy = u[4]
+    P_zz = u[5]
+    P_xy = u[6]
+    q_x = u[7]
+    q_y = u[8]
+    alpha2 = u[9]
+    d_rho = du[0]
+    d_u_x = du[1]
+    d_u_y = du[2]
+    d_P_xx = du[3]
+    d_P_yy = du[4]
+    d_P_zz = du[5]
+    d_P_xy = du[6]
+    d_q_x = du[7]
+    d_q_y = du[8]
+    d_alpha2 = du[9]
+    T = (P_xx + P_yy + P_zz) / (3.0 * rho)
+    km, kR = rates(e)
+    base = g0 * sigma * sigma * (rho / m) * sqrt(T)
+    nu_m = km * base
+    nu_R = kR * base
+    r0 = P_yy*d_P_xx
+    r1 = P_zz*d_P_yy
+    r2 = P_xy*d_P_xy
+    r3 = P_xx*d_P_yy
+    r4 = P_yy*d_P_zz
+    r5 = 2*d_P_zz
+    r6 = P_zz*r5
+    r7 = P_xx*d_P_xx
+    r8 = P_yy*d_P_yy
+    r9 = P_zz*d_P_xx
+    r10 = 3*P_xx*d_P_zz + 3*r8 + 3*r9
+    r11 = 1/rho
+    r12 = r11/nu_m
+    r13 = (1/15)*r12
+    r14 = 2*r7
+    r15 = 6*r2
+    r16 = 8*d_P_zz
+    r17 = r11/nu_R
+    r18 = 9*d_q_y
+    r19 = 4*q_y
+    out[0] = -r13*(r0 - r1 + r10 - 24*r2 - 11*r3 - 4*r4 - r6 + 8*r7)
+    out[1] = (1/5)*r12*(P_xx*r5 - r0 - 4*r1 + r14 - r15 - 4*r3 - r4 + r6 + 2*r8 + 2*r9)
+    out[2] = -r13*(P_zz*r16 - 4*r0 - 11*r1 + r10 - r14 + r15 - r3 + r4)
+    out[3] = -r13*(17*P_xx*d_P_xy + 8*P_xy*d_P_xx - 16*P_xy*d_P_yy + P_xy*r16 - 4*P_yy*d_P_xy + 11*P_zz*d_P_xy)
+    out[4] = -14/15*r17*(P_xx*d_q_x - 5*P_xy*d_q_y + P_yy*d_q_x + P_zz*d_q_x + d_P_xx*q_x - 3*d_P_xy*q_y - 2*d_P_yy*q_x + d_P_zz*q_x)
+    out[5] = -14/45*r17*(P_xx*r18 - 6*P_yy*d_q_y + P_zz*r18 + d_P_xx*r19 + 6*d_P_xy*q_x - 8*d_P_yy*q_y + d_P_zz*r19)
+
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "6a67c39621fc5111"
+INPUTS_HASH = "d46d35e3a6876a21"

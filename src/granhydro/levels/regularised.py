@@ -17,10 +17,13 @@ laws, by order of magnitude as in Struchtrup & Torrilhon's R13 (docs/regularised
 * its linear production in the regularised moment, ``-nu_psi (rho<psi> - Grad value)``, is
   derived with the exact collision integrator (:func:`production_rates`), and the balance
   ``nu_psi (rho<psi> - Grad value) = -Res[psi]`` gives the correction (eq. (R4));
-* only the part of ``Res`` that is linear in the gradients of ``rho, P, q, alpha2`` is kept
-  (eq. (R3)): the terms with the velocity gradient and the local production and drag terms
-  are dropped, so the correction vanishes in every homogeneous state (uniform fields, any
-  uniform shear) and R14's homogeneous equations are G14's.
+* only the part of ``Res`` that is linear in the field gradients is kept (eq. (R3)): the
+  terms with the velocity gradient and the local production and drag terms are dropped, so
+  the correction vanishes in every homogeneous state (uniform fields, any uniform shear) and
+  R14's homogeneous equations are G14's.  In ``m`` the gradients of ``rho`` and ``T`` are
+  dropped as well (its term ``-3 theta Pi_<ij d_k> ln rho`` makes the system ill-posed about
+  uniform shear); in ``R`` they are kept (eq. (R8): ``q_<i d_j> theta - theta q_<i d_j> ln
+  rho``, products with ``q``, which vanish in the linearisation about any homogeneous state).
 
 Everything is 1-D plane Couette (fields depend on ``y``), in the field symbols of
 :func:`granhydro.levels.symbolic.conservative_system` (G14) and gradient symbols ``d_<field>``.
@@ -167,21 +170,46 @@ def production_rates(esym: sp.Symbol | None = None) -> dict[str, sp.Expr]:
 # ----------------------------------------------------------------------------------------
 # the regularised moments and the extra rates they give
 # ----------------------------------------------------------------------------------------
-@lru_cache(maxsize=None)
-def regularised_moments(hydrodynamic: bool = False) -> dict[str, sp.Expr]:
-    """``m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy`` of R14 (docs/regularised.md eq. (R4)).
+#: which residuals keep the gradients of rho and T (``grad_residual(..., hydrodynamic)``),
+#: per variant: (in m, in R)
+VARIANTS = {
+    "R14": (False, True),              # the level (docs/regularised.md eq. (R3))
+    "full": (True, True),              # analysis only: ill-posed about uniform shear (§4)
+    "nonequilibrium": (False, False),  # analysis only: Pi, q, alpha2 gradients in m and R
+}
 
-    Returns expressions in the field and gradient symbols and ``nu_m``, ``nu_R``
-    (symbols of the two rates).
+
+@lru_cache(maxsize=None)
+def regularised_moments(variant: str = "R14") -> dict[str, sp.Expr]:
+    """``m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy`` (docs/regularised.md eq. (R4)).
+
+    Parameters
+    ----------
+    variant : {"R14", "full", "nonequilibrium"}
+        Which residuals keep the gradients of ``rho`` and ``T`` (:data:`VARIANTS`).  R14
+        (eq. (R3)) keeps them in ``R`` (eq. (R8)) and drops them in ``m`` (eq. (R7));
+        ``"full"`` keeps them in both (the full first-order residual, ill-posed about
+        uniform shear, docs/regularised.md §4); ``"nonequilibrium"`` drops them in both
+        (the gradients of ``Pi, q, alpha2`` only: R14's first version, kept for the
+        comparisons of docs/regularised.md §4 and §6).
+
+    Returns
+    -------
+    dict
+        Expressions in the field and gradient symbols and ``nu_m``, ``nu_R`` (symbols of
+        the two rates).
     """
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown variant {variant!r}; expected one of {sorted(VARIANTS)}")
+    hydro_m, hydro_R = VARIANTS[variant]
     nu_m, nu_R = sp.symbols("nu_m nu_R", positive=True)
     out = {}
     for name in FLUX_NAMES:
         idx = [_AX[c] for c in name[2:]]
         if name[0] == "m":
-            out[name] = -grad_residual(psi_m(*idx), hydrodynamic) / nu_m
+            out[name] = -grad_residual(psi_m(*idx), hydro_m) / nu_m
         else:
-            out[name] = -grad_residual(psi_w(*idx), hydrodynamic) / nu_R
+            out[name] = -grad_residual(psi_w(*idx), hydro_R) / nu_R
     return out
 
 
@@ -217,11 +245,14 @@ def generate_source() -> str:
             "def rates(e):",
             '    """(kappa_m, kappa_R): nu = kappa g0 sigma^2 n sqrt(T) (docs/regularised.md (R5))."""',
             f"    return {pr.doprint(rates['kappa_m'])}, {pr.doprint(rates['kappa_R'])}"]
-    for fname, hydro, doc in (
-            ("regularised_flux", False, "R14: gradients of Pi, q, alpha2 only"),
-            ("regularised_flux_full", True, "analysis only: + the rho and T gradients, "
-                                            "ill-posed in shear (docs/regularised.md §4)")):
-        moms = regularised_moments(hydro)
+    for fname, variant, doc in (
+            ("regularised_flux", "R14", "R14: rho, T gradients in R, not in m"),
+            ("regularised_flux_full", "full", "analysis only: + the rho and T gradients in m, "
+                                              "ill-posed in shear (docs/regularised.md §4)"),
+            ("regularised_flux_nonequilibrium", "nonequilibrium",
+             "analysis only: gradients of Pi, q, alpha2 in m and R (R14's first version, "
+             "docs/regularised.md §4, §6)")):
+        moms = regularised_moments(variant)
         out += ["", "", "@njit(cache=True, nogil=True)",
                 f"def {fname}(u, du, e, sigma, m, g0, out):",
                 '    """out = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy) at the state u with gradient',

@@ -1,0 +1,78 @@
+"""Frozen-coefficient principal part of R14 about the steady Couette states (docs/regularised.md §4).
+
+    PYTHONPATH=src python docs/scripts/regularised_frozen.py
+
+The analysis of docs/regularised.md §4 linearises about uniform shear, where q = 0. The
+steady Couette states carry a heat flux, and the products q x grad(rho, T) of R's residual
+(eq. (R8)) enter the linearisation only there. Per cell of the steady states of G14 and R14
+(cases/couette_suspension.toml, N = 200), this prints the largest
+``Re s / gamma_dot`` of the principal part ``-i k A(U) - k^2 B N(U)`` (eq. (R9) without the
+bounded source Jacobian) at ``k lambda = 10 ... 1e6``, for R14's kernel and for its first
+version (gradients of Pi, q, alpha2 only in m and R: ``regularised_flux_nonequilibrium``).
+A few seconds once compiled.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from granhydro.case import load_case
+from granhydro.couette.drivers import steady_state
+from granhydro.couette.stability.dispersion import _regularisation
+from granhydro.couette.stability.speeds import transport_jacobian
+from granhydro.levels import _regularised_generated as RG
+
+ROOT = Path(__file__).resolve().parents[2]
+KS = np.array([1e1, 1e2, 1e3, 1e4, 1e5, 1e6])
+
+
+def diffusion(u, e, kernel):
+    """``B N(u)`` of eq. (R9) with the given regularised-moment kernel."""
+    B, _, _ = _regularisation("R14", u, e, 1.0)
+    nf = len(u)
+    N = np.zeros((6, nf))
+    out = np.empty(6)
+    for j in range(nf):
+        du = np.zeros(nf)
+        du[j] = 1.0
+        kernel(u, du, e, 1.0, 1.0, 1.0, out)
+        N[:, j] = out
+    return B @ N
+
+
+def worst_growth(U, m, kernel):
+    """Largest Re s/gamma_dot of -i k A - k^2 B N over the cells, per k; and its cell."""
+    k = KS / m.mean_free_path
+    worst = np.full(len(k), -np.inf)
+    cell = np.zeros(len(k), dtype=int)
+    for i in range(U.shape[1]):
+        u = np.ascontiguousarray(U[:, i])
+        A = transport_jacobian("R14", u)
+        K = diffusion(u, m.e, kernel)
+        for n, kk in enumerate(k):
+            s = np.linalg.eigvals(-1j * kk * A - kk * kk * K).real.max() / m.gamma_dot
+            if s > worst[n]:
+                worst[n], cell[n] = s, i
+    return worst, cell
+
+
+def main() -> None:
+    warnings.simplefilter("ignore", RuntimeWarning)
+    case = load_case(ROOT / "cases" / "couette_suspension.toml")
+    print("k lambda:", " ".join(f"{k:g}" for k in KS))
+    for state_level in ("G14", "R14"):
+        m = dataclasses.replace(case.model, level=state_level, N=200)
+        U = steady_state(m, T_star=case.T_star).state
+        for name, kernel in (("R14", RG.regularised_flux),
+                             ("R14, first version", RG.regularised_flux_nonequilibrium)):
+            g, c = worst_growth(U, m, kernel)
+            print(f"{state_level} steady state, kernel {name}: largest Re s/gamma_dot "
+                  + " ".join(f"{x:+.3f}" for x in g) + f"  (cells {c.tolist()} of {m.N})")
+
+
+if __name__ == "__main__":
+    main()
