@@ -9,6 +9,8 @@ steady Couette states carry a heat flux, and the products q x grad(rho, T) of R'
 ``Re s / gamma_dot`` of the principal part ``-i k A(U) - k^2 B N(U)`` (eq. (R9) without the
 bounded source Jacobian) at ``k lambda = 10 ... 1e6``, for R14's kernel and for its first
 version (gradients of Pi, q, alpha2 only in m and R: ``regularised_flux_nonequilibrium``).
+Then the same with the source Jacobian (the full ``L(k)`` of eq. (R9)) about uniform shear
+(e = 0.9, St = 10, reduced units) with a heat flux added, ``q = (a_x, a_y) rho T^(3/2)``.
 A few seconds once compiled.
 """
 
@@ -20,8 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
+from granhydro import units
 from granhydro.case import load_case
 from granhydro.couette.drivers import steady_state
+from granhydro.couette.model import CouetteModel
+from granhydro.couette.stability import dispersion as D
 from granhydro.couette.stability.dispersion import _regularisation
 from granhydro.couette.stability.speeds import transport_jacobian
 from granhydro.levels import _regularised_generated as RG
@@ -60,6 +65,42 @@ def worst_growth(U, m, kernel):
     return worst, cell
 
 
+def source_jacobian(u, e, St):
+    """``dG/dU`` at the state ``u`` under uniform shear (reduced units), by complex step as in
+    :func:`granhydro.couette.stability.dispersion._linear_operator`."""
+    nf = len(u)
+    uy = np.zeros(nf)
+    uy[1] = units.GAMMA_DOT_REDUCED
+    J = np.empty((nf, nf))
+    for j in range(nf):
+        h = 1e-20 * max(1.0, abs(u[j]), abs(u[4]) if j >= 3 else 0.0)
+        up = u.astype(complex)
+        up[j] += 1j * h
+        J[:, j] = D._G("R14", up, uy, 0.0, units.GAMMA_DOT_REDUCED / St, e, True, 1.0).imag / h
+    return J
+
+
+def with_heat_flux(e=0.9, St=10.0, fluxes=((0.0, 0.0), (0.02, 0.0), (0.1, 0.0), (0.0, 0.1),
+                                              (0.1, 0.05), (0.3, -0.1))):
+    """Largest Re s/gamma_dot of the full L(k) about uniform shear plus a heat flux."""
+    m = CouetteModel(level="R14", e=e, St=St, phi=0.01)
+    U0 = D.uniform_shear_primitive("R14", "second", e, St, 0.01, 1.0, 0.0)
+    rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3 * U0[0])
+    k = np.array([1e2, 1e4, 1e6]) / m.mean_free_path
+    print(f"uniform shear e = {e}, St = {St:g} with q = (a_x, a_y) rho T^1.5; "
+          "largest Re s/gamma_dot at k lambda = 1e2, 1e4, 1e6")
+    for ax, ay in fluxes:
+        u = U0.copy()
+        u[7], u[8] = ax * rho * T**1.5, ay * rho * T**1.5
+        A, J = transport_jacobian("R14", u), source_jacobian(u, e, St)
+        row = []
+        for kernel in (RG.regularised_flux, RG.regularised_flux_nonequilibrium):
+            K = diffusion(u, e, kernel)
+            row.append(" ".join(f"{np.linalg.eigvals(J - 1j * kk * A - kk * kk * K).real.max() / m.gamma_dot:+.3f}"
+                                for kk in k))
+        print(f"  a = ({ax:g}, {ay:g}): R14 {row[0]}; first version {row[1]}")
+
+
 def main() -> None:
     warnings.simplefilter("ignore", RuntimeWarning)
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
@@ -72,6 +113,7 @@ def main() -> None:
             g, c = worst_growth(U, m, kernel)
             print(f"{state_level} steady state, kernel {name}: largest Re s/gamma_dot "
                   + " ".join(f"{x:+.3f}" for x in g) + f"  (cells {c.tolist()} of {m.N})")
+    with_heat_flux()
 
 
 if __name__ == "__main__":

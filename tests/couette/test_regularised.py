@@ -118,6 +118,51 @@ def test_dispersion_growth_bounded_and_negative(e, St):
     assert np.all(r14 < 0)
 
 
+@pytest.mark.parametrize("ax,ay", [(0.0, 0.1), (0.1, 0.05), (0.3, -0.1)])
+def test_growth_with_a_heat_flux_is_bounded_for_r14_not_for_its_first_version(ax, ay):
+    """docs/regularised.md §4, frozen coefficients: uniform shear (e = 0.9, St = 10) with a
+    heat flux q = (ax, ay) rho T^1.5 added, full L(k) of eq. (R9). R14's growth saturates
+    (k lambda 1e4 and 1e6 agree); with the first version's kernel (no rho, T gradients in
+    R) it grows like sqrt(k) (tenfold over two decades)."""
+    from granhydro import units
+    from granhydro.couette.stability import dispersion as D
+    from granhydro.couette.stability.speeds import transport_jacobian
+    from granhydro.levels import _regularised_generated as RG
+
+    e, St = 0.9, 10.0
+    m = CouetteModel(level="R14", e=e, St=St, phi=0.01)
+    u = D.uniform_shear_primitive("R14", "second", e, St, 0.01, 1.0, 0.0)
+    rho, T = u[0], (u[3] + u[4] + u[5]) / (3 * u[0])
+    u[7], u[8] = ax * rho * T**1.5, ay * rho * T**1.5
+    nf = len(u)
+    uy = np.zeros(nf)
+    uy[1] = units.GAMMA_DOT_REDUCED
+    J = np.empty((nf, nf))
+    for j in range(nf):
+        h = 1e-20 * max(1.0, abs(u[j]), abs(u[4]) if j >= 3 else 0.0)
+        up = u.astype(complex)
+        up[j] += 1j * h
+        J[:, j] = D._G("R14", up, uy, 0.0, units.GAMMA_DOT_REDUCED / St, e, True, 1.0).imag / h
+    A = transport_jacobian("R14", u)
+    B, _, _ = D._regularisation("R14", u, e, 1.0)
+    k = np.array([1e4, 1e6]) / m.mean_free_path
+    growth = {}
+    for name, kernel in (("R14", RG.regularised_flux),
+                         ("first", RG.regularised_flux_nonequilibrium)):
+        N = np.zeros((6, nf))
+        out = np.empty(6)
+        for j in range(nf):
+            du = np.zeros(nf)
+            du[j] = 1.0
+            kernel(u, du, e, 1.0, 1.0, 1.0, out)
+            N[:, j] = out
+        growth[name] = [np.linalg.eigvals(J - 1j * kk * A - kk * kk * (B @ N)).real.max()
+                        / m.gamma_dot for kk in k]
+    r, f = growth["R14"], growth["first"]
+    assert abs(r[1] - r[0]) < 1e-2 * max(1.0, abs(r[1])), r
+    assert f[1] > 5 * f[0] > 0, f
+
+
 def test_finest_stable_grid_of_r14_is_below_the_scan():
     """No discrete mode grows down to dy = 1e-3 lambda (MC, e = 0.9, St = 10)."""
     assert S.finest_stable_grid("R14", "second", 0.9, 10.0, scheme="mc") == 0.0
