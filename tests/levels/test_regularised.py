@@ -191,6 +191,12 @@ def test_production_rates_against_monte_carlo(e):
     for psi, h, ref in ((xyz, xyz, km), (c2xy, hR, kR)):
         m1, s1 = _mc_linear_production(psi, h, e)
         assert abs(-m1 - ref) < 5 * s1 + 1e-3 * abs(ref), (e, -m1, ref, s1)
+    # the coupling of R into the stress production (docs/regularised.md eq. (R5), not used
+    # by R14): aleph[C_x C_y] per unit R_xy/T = kappa_PR = -sqrt(pi)(1+e)(3-e)/35
+    xy = lambda c: c[:, 0] * c[:, 1]  # noqa: E731
+    kPR = -SQPI * (1 + e) * (3 - e) / 35
+    m1, s1 = _mc_linear_production(xy, hR, e)
+    assert abs(m1 - kPR) < 5 * s1 + 1e-3 * abs(kPR), (e, m1, kPR, s1)
 
 
 def test_elastic_rates():
