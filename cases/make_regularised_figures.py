@@ -8,7 +8,10 @@ Writes ``dispersion_R14.png`` / ``.csv`` (largest continuous growth rate ``Re s/
 against ``k lambda`` for G14, R14 and two variants of R14 that docs/regularised.md §4 shows
 to be ill-posed or worse: the full first-order residual with the rho and T gradients, and
 R14 with the product terms ``m d u``, ``R d u``; e = 0.9, St = inf and 10) and prints the
-table of docs/regularised.md §4 (about 1 min).
+table of docs/regularised.md §4 (about 1 min), with three more variants at k lambda = 1e4:
+m's density-gradient term split by ``theta d ln rho = d p/rho - d theta`` into its pressure
+and its temperature part, and the production coupling ``kappa_PR`` of R into the stresses
+(eq. (R5)) with R's consistent rate ``kappa_R + 7 kappa_PR``.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+from functools import lru_cache
 from pathlib import Path
 
 import matplotlib
@@ -28,27 +32,78 @@ from granhydro import units  # noqa: E402
 from granhydro.couette import stability as S  # noqa: E402
 from granhydro.couette.model import CouetteModel  # noqa: E402
 from granhydro.couette.stability import dispersion as D  # noqa: E402
-from granhydro.levels._regularised_generated import regularised_flux_full  # noqa: E402
+from granhydro.levels._regularised_generated import rates, regularised_flux_full  # noqa: E402
 
 PHI = 0.01
 
 
+@lru_cache(maxsize=1)
+def _r_tensor():
+    """(R_xx, R_yy, R_zz, R_xy) of R14's rule (R3) as a numpy function of (u, du, nu_R):
+    the derivation of levels/regularised.py, lambdified (sympy, a few seconds)."""
+    import sympy as sp
+
+    from granhydro.levels import regularised as REG
+
+    spec, U, dU = REG.fields_and_gradients()
+    nu_R = sp.Symbol("nu_R", positive=True)
+    exprs = [-REG.grad_residual(REG.psi_w(i, j), True) / nu_R
+             for i, j in ((0, 0), (1, 1), (2, 2), (0, 1))]
+    return sp.lambdify((U, dU, nu_R), exprs, "numpy")
+
+
 def variant_growth(e, St, ks, variant):
     """Largest Re s/gamma_dot of R14's linearisation with ``variant`` = "full" (rho and T
-    gradients kept in m and R: ``regularised_flux_full``) or "products" (R14 plus the
-    product terms ``i k gamma C_x N`` of eq. (R9))."""
+    gradients kept in m and R: ``regularised_flux_full``), "products" (R14 plus the
+    product terms ``i k gamma C_x N`` of eq. (R9)), "m dp" / "m dtheta" (R14 plus the
+    pressure / temperature part of m's term ``-3 theta Pi_<ij d_k> ln rho``) or "kappa_PR"
+    (R14 plus ``dP_ab/dt += kappa_PR g0 sigma^2 n sqrt(T) R_ab/T``, R with the rate
+    ``kappa_R + 7 kappa_PR``: ``+ i k C R(k)`` in eq. (R9))."""
     m = CouetteModel(level="R14", e=e, St=St, phi=PHI)
     J0, A0, U0, K2 = D._linear_operator(*D._model_params(m), 0.0)
     B, Cx, N = D._regularisation("R14", U0, e, 1.0)
     A = A0
-    if variant == "full":
+    nf = len(U0)
+    if variant in ("full", "m dp", "m dtheta"):
+        Nf = np.zeros_like(N)
         out = np.empty(6)
-        for j in range(len(U0)):
-            du = np.zeros(len(U0))
+        for j in range(nf):
+            du = np.zeros(nf)
             du[j] = 1.0
             regularised_flux_full(U0, du, e, 1.0, 1.0, 1.0, out)
-            N[:, j] = out
+            Nf[:, j] = out
+        if variant == "full":
+            N = Nf
+        else:
+            # m's extra term is E d rho = E (rho/theta)(theta d ln rho), theta d ln rho =
+            # d p/rho - d theta, d p = d tr P/3, d theta = (d p - theta d rho)/rho
+            rho, th = U0[0], (U0[3] + U0[4] + U0[5]) / (3 * U0[0])
+            E = (Nf - N)[:4, 0] * rho / th
+            g = np.zeros(nf)
+            if variant == "m dp":
+                g[3:6] = 1 / (3 * rho)
+            else:
+                g[0], g[3:6] = th / rho, -1 / (3 * rho)
+            N = N.copy()
+            N[:4] += np.outer(E, g)
         K2 = B @ N
+    elif variant == "kappa_PR":
+        km, kR = rates(e)
+        kPR = -math.sqrt(math.pi) * (1 + e) * (3 - e) / 35
+        rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3 * U0[0])
+        base = rho * math.sqrt(T)
+        N = N.copy()
+        N[4:] *= kR / (kR + 7 * kPR)
+        K2 = B @ N
+        NR = np.zeros((4, nf))
+        for j in range(nf):
+            du = np.zeros(nf)
+            du[j] = 1.0
+            NR[:, j] = _r_tensor()(U0, du, (kR + 7 * kPR) * base)
+        C = np.zeros((nf, 4))
+        for c in range(4):
+            C[3 + c, c] = kPR * base / T
+        A = A0 - C @ NR                     # -i k A gains + i k C N_R
     elif variant == "products":
         A = A0 - units.GAMMA_DOT_REDUCED * (Cx @ N)
     kk = np.asarray(ks) / m.mean_free_path
@@ -97,6 +152,7 @@ def main() -> int:
     print("| e | St | G14 k lambda = 10 | G14 1e4 | R14 10 | R14 1e3 | R14 1e4 | "
           "R14 + rho,T gradients 1e4 | R14 + m du, R du 1e4 |")
     print("|---|---|---|---|---|---|---|---|---|")
+    rows2 = []
     for e in (0.9, 0.7, 0.5):
         for St in (math.inf, 10.0):
             g = growth("G14", e, St, [10.0, 1e4])
@@ -105,6 +161,13 @@ def main() -> int:
             p = variant_growth(e, St, [1e4], "products")
             print(f"| {e} | {St:g} | {g[0]:+.3f} | {g[1]:+.1f} | {r[0]:+.3f} | {r[1]:+.3f} | "
                   f"{r[2]:+.3f} | {f[0]:+.1f} | {p[0]:+.3f} |")
+            v = [variant_growth(e, St, [1e4], name)[0] for name in ("m dp", "m dtheta",
+                                                                      "kappa_PR")]
+            rows2.append(f"| {e} | {St:g} | {v[0]:+.3f} | {v[1]:+.1f} | {v[2]:+.3f} |")
+    print("\n| e | St | R14 + m's d p part, 1e4 | R14 + m's d theta part, 1e4 | "
+          "R14 + kappa_PR, 1e4 |")
+    print("|---|---|---|---|---|")
+    print("\n".join(rows2))
     return 0
 
 
