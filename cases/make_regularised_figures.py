@@ -73,7 +73,8 @@ def variant_growth(e, St, ks, variant):
             regularised_flux_full(U0, du, e, 1.0, 1.0, 1.0, out)
             Nf[:, j] = out
         if variant == "full":
-            N = Nf
+            N = N.copy()
+            N[:6] = Nf
         else:
             # m's extra term is E d rho = E (rho/theta)(theta d ln rho), theta d ln rho =
             # d p/rho - d theta, d p = d tr P/3, d theta = (d p - theta d rho)/rho
@@ -93,7 +94,7 @@ def variant_growth(e, St, ks, variant):
         rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3 * U0[0])
         base = rho * math.sqrt(T)
         N = N.copy()
-        N[4:] *= kR / (kR + 7 * kPR)
+        N[4:6] *= kR / (kR + 7 * kPR)
         K2 = B @ N
         NR = np.zeros((4, nf))
         for j in range(nf):

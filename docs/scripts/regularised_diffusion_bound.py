@@ -3,7 +3,8 @@
     PYTHONPATH=src python docs/scripts/regularised_diffusion_bound.py
 
 1. the largest |eigenvalue| over 3000 random anisotropic states (random e in [0.5, 1],
-   heat flux included), in units of T / min(nu_m, nu_R): the bound behind
+   heat flux and kurtosis alpha2 in [-0.2, 0.8] included), in units of
+   T / min(nu_m, nu_R, nu_Y): the bound behind
    couette.imex.DIFFUSION_BOUND;
 2. over 6000 random stress states (e = 0.9, q = 0), the smallest largest-eigenvalue of
    |Pi|/p at which B N has an eigenvalue with negative real part (loss of well-posedness).
@@ -16,7 +17,7 @@ import math
 import numpy as np
 
 from granhydro.couette.stability.dispersion import _regularisation
-from granhydro.levels._regularised_generated import rates
+from granhydro.levels._regularised_generated import kurtosis_rate, rates
 
 
 def random_stress(rng, a):
@@ -33,12 +34,12 @@ def main() -> None:
         rho, T, a = rng.uniform(0.5, 2), rng.uniform(0.5, 2), rng.uniform(0, 0.9)
         pxx, pyy, pzz, pxy = (rho * T * x for x in random_stress(rng, a))
         q = rng.normal(size=2) * a * rho * T**1.5 * 0.3
-        U = np.array([rho, 0, 0, pxx, pyy, pzz, pxy, q[0], q[1], 0.0])
+        U = np.array([rho, 0, 0, pxx, pyy, pzz, pxy, q[0], q[1], rng.uniform(-0.2, 0.8)])
         e = rng.uniform(0.5, 1.0)
         B, _, N = _regularisation("R14", U, e, 1.0)
         km, kR = rates(e)
         worst = max(worst, np.abs(np.linalg.eigvals(B @ N)).max()
-                    / (T / (min(km, kR) * rho * math.sqrt(T))))
+                    / (T / (min(km, kR, kurtosis_rate(e)) * rho * math.sqrt(T))))
     print(f"largest |eigenvalue| of B N: {worst:.2f} T/nu_min")
     rng = np.random.default_rng(2)
     bad = []

@@ -7,8 +7,9 @@ steady Couette states carry a heat flux, and the products q x grad(rho, T) of R'
 (eq. (R8)) enter the linearisation only there. Per cell of the steady states of G14 and R14
 (cases/couette_suspension.toml, N = 200), this prints the largest
 ``Re s / gamma_dot`` of the principal part ``-i k A(U) - k^2 B N(U)`` (eq. (R9) without the
-bounded source Jacobian) at ``k lambda = 10 ... 1e6``, for R14's kernel and for its first
-version (gradients of Pi, q, alpha2 only in m and R: ``regularised_flux_nonequilibrium``).
+bounded source Jacobian) at ``k lambda = 10 ... 1e6``, for R14's kernels, for R14 without
+its kurtosis flux (eq. (R10)), and for its first version (gradients of Pi, q, alpha2 only in
+m and R, no kurtosis flux: ``regularised_flux_nonequilibrium``).
 Then the same with the source Jacobian (the full ``L(k)`` of eq. (R9)) about uniform shear
 (e = 0.9, St = 10, reduced units) with a heat flux added, ``q = (a_x, a_y) rho T^(3/2)``.
 A few seconds once compiled.
@@ -35,21 +36,29 @@ ROOT = Path(__file__).resolve().parents[2]
 KS = np.array([1e1, 1e2, 1e3, 1e4, 1e5, 1e6])
 
 
-def diffusion(u, e, kernel):
-    """``B N(u)`` of eq. (R9) with the given regularised-moment kernel."""
-    B, _, _ = _regularisation("R14", u, e, 1.0)
+VARIANTS = {"R14": (RG.regularised_flux, RG.kurtosis_flux),
+            "R14 without Y": (RG.regularised_flux, None),
+            "first version": (RG.regularised_flux_nonequilibrium, None)}
+
+
+def diffusion(u, e, variant, g0=1.0):
+    """``B N(u)`` of eq. (R9) for a variant of :data:`VARIANTS` (reduced units)."""
+    kernel, ykernel = VARIANTS[variant]
+    B, _, _ = _regularisation("R14", u, e, g0)
     nf = len(u)
-    N = np.zeros((6, nf))
+    N = np.zeros((7, nf))
     out = np.empty(6)
     for j in range(nf):
         du = np.zeros(nf)
         du[j] = 1.0
-        kernel(u, du, e, 1.0, 1.0, 1.0, out)
-        N[:, j] = out
+        kernel(u, du, e, 1.0, 1.0, g0, out)
+        N[:6, j] = out
+        if ykernel is not None:
+            N[6, j] = ykernel(u, du, e, 1.0, 1.0, g0)
     return B @ N
 
 
-def worst_growth(U, m, kernel):
+def worst_growth(U, m, variant):
     """Largest Re s/gamma_dot of -i k A - k^2 B N over the cells, per k; and its cell."""
     k = KS / m.mean_free_path
     worst = np.full(len(k), -np.inf)
@@ -57,7 +66,7 @@ def worst_growth(U, m, kernel):
     for i in range(U.shape[1]):
         u = np.ascontiguousarray(U[:, i])
         A = transport_jacobian("R14", u)
-        K = diffusion(u, m.e, kernel)
+        K = diffusion(u, m.e, variant, m.g0)
         for n, kk in enumerate(k):
             s = np.linalg.eigvals(-1j * kk * A - kk * kk * K).real.max() / m.gamma_dot
             if s > worst[n]:
@@ -94,11 +103,12 @@ def with_heat_flux(e=0.9, St=10.0, fluxes=((0.0, 0.0), (0.02, 0.0), (0.1, 0.0), 
         u[7], u[8] = ax * rho * T**1.5, ay * rho * T**1.5
         A, J = transport_jacobian("R14", u), source_jacobian(u, e, St)
         row = []
-        for kernel in (RG.regularised_flux, RG.regularised_flux_nonequilibrium):
-            K = diffusion(u, e, kernel)
-            row.append(" ".join(f"{np.linalg.eigvals(J - 1j * kk * A - kk * kk * K).real.max() / m.gamma_dot:+.3f}"
-                                for kk in k))
-        print(f"  a = ({ax:g}, {ay:g}): R14 {row[0]}; first version {row[1]}")
+        for name in VARIANTS:
+            K = diffusion(u, e, name)
+            row.append(name + " " + " ".join(
+                f"{np.linalg.eigvals(J - 1j * kk * A - kk * kk * K).real.max() / m.gamma_dot:+.3f}"
+                for kk in k))
+        print(f"  a = ({ax:g}, {ay:g}): " + "; ".join(row))
 
 
 def main() -> None:
@@ -108,10 +118,9 @@ def main() -> None:
     for state_level in ("G14", "R14"):
         m = dataclasses.replace(case.model, level=state_level, N=200)
         U = steady_state(m, T_star=case.T_star).state
-        for name, kernel in (("R14", RG.regularised_flux),
-                             ("R14, first version", RG.regularised_flux_nonequilibrium)):
-            g, c = worst_growth(U, m, kernel)
-            print(f"{state_level} steady state, kernel {name}: largest Re s/gamma_dot "
+        for name in VARIANTS:
+            g, c = worst_growth(U, m, name)
+            print(f"{state_level} steady state, {name}: largest Re s/gamma_dot "
                   + " ".join(f"{x:+.3f}" for x in g) + f"  (cells {c.tolist()} of {m.N})")
     with_heat_flux()
 

@@ -50,10 +50,11 @@ def test_uniform_shear_rates_equal_g14(St, rng):
 
 
 def test_r14_rates_differ_from_g14_by_the_regularised_divergence(rng):
-    """Smooth periodic perturbation of Pi and q: R14 - G14 = -d_y m_yab (P rows) and
-    -(1/2) d_y R_ya (q rows), evaluated here from the generated moments with spectral
-    derivatives of the interpolated profile (second-order agreement in dy)."""
-    from granhydro.levels._regularised_generated import regularised_flux
+    """Smooth periodic perturbation of P, q and alpha2: R14 - G14 = -d_y m_yab (P rows),
+    -(1/2) d_y R_ya (q rows) and -d_y Y_y / (15 rho T^2) (alpha2 row), evaluated here from
+    the generated moments on the exact profile with centred differences (second-order
+    agreement in dy)."""
+    from granhydro.levels._regularised_generated import kurtosis_flux, regularised_flux
 
     errs = []
     for N in (32, 64):
@@ -69,6 +70,7 @@ def test_r14_rates_differ_from_g14_by_the_regularised_divergence(rng):
             U[6] *= 1 + 0.03 * np.cos(kk * y)
             U[7] = 0.01 * U0[4] ** 1.5 / U0[0] ** 0.5 * np.sin(kk * y + 0.3)
             U[8] = 0.01 * U0[4] ** 1.5 / U0[0] ** 0.5 * np.cos(kk * y)
+            U[9] = U0[9] * (1 + 0.05 * np.sin(kk * y - 0.4))
             rates[level] = pde.rate_data(np.array(pde.state_from_primitive(U).data))
         diff = rates["R14"] - rates["G14"]
 
@@ -83,14 +85,17 @@ def test_r14_rates_differ_from_g14_by_the_regularised_divergence(rng):
             a = 0.01 * U0[4, 0] ** 1.5 / U0[0, 0] ** 0.5
             u[7], du[7] = a * np.sin(kk * yv + 0.3), a * kk * np.cos(kk * yv + 0.3)
             u[8], du[8] = a * np.cos(kk * yv), -a * kk * np.sin(kk * yv)
+            u[9] = U0[9, 0] * (1 + 0.05 * np.sin(kk * yv - 0.4))
+            du[9] = U0[9, 0] * 0.05 * kk * np.cos(kk * yv - 0.4)
             u[1] = 2.0 * yv
             du[1] = 2.0
             return u, du
 
         def phi(yv):
             u, du = smooth(yv)
-            o = np.empty(6)
-            regularised_flux(u, du, 0.9, 1.0, 1.0, 1.0, o)
+            o = np.empty(7)
+            regularised_flux(u, du, 0.9, 1.0, 1.0, 1.0, o[:6])
+            o[6] = kurtosis_flux(u, du, 0.9, 1.0, 1.0, 1.0)
             return o
 
         h = 1e-4 * m.H
@@ -99,9 +104,12 @@ def test_r14_rates_differ_from_g14_by_the_regularised_divergence(rng):
         ref[3:7] = -dphi[0:4]
         ref[7] = -0.5 * dphi[4]
         ref[8] = -0.5 * dphi[5]
-        scale = np.max(np.abs(ref[3:9]), axis=1)
-        errs.append(np.max(np.abs(diff[3:9] - ref[3:9]) / scale[:, None]))
-        assert np.max(np.abs(diff[:3])) == 0.0 and np.max(np.abs(diff[9])) == 0.0
+        states = np.array([smooth(yv)[0] for yv in y]).T
+        T = (states[3] + states[4] + states[5]) / (3 * states[0])
+        ref[9] = -dphi[6] / (15 * states[0] * T * T)
+        scale = np.max(np.abs(ref[3:10]), axis=1)
+        errs.append(np.max(np.abs(diff[3:10] - ref[3:10]) / scale[:, None]))
+        assert np.max(np.abs(diff[:3])) == 0.0
     order = math.log2(errs[0] / errs[1])
     print("errors", errs, "order", order)
     assert errs[1] < 0.01 and order > 1.9
@@ -147,15 +155,17 @@ def test_growth_with_a_heat_flux_is_bounded_for_r14_not_for_its_first_version(ax
     B, _, _ = D._regularisation("R14", u, e, 1.0)
     k = np.array([1e4, 1e6]) / m.mean_free_path
     growth = {}
-    for name, kernel in (("R14", RG.regularised_flux),
-                         ("first", RG.regularised_flux_nonequilibrium)):
-        N = np.zeros((6, nf))
+    for name, kernel, ykernel in (("R14", RG.regularised_flux, RG.kurtosis_flux),
+                                  ("first", RG.regularised_flux_nonequilibrium, None)):
+        N = np.zeros((7, nf))
         out = np.empty(6)
         for j in range(nf):
             du = np.zeros(nf)
             du[j] = 1.0
             kernel(u, du, e, 1.0, 1.0, 1.0, out)
-            N[:, j] = out
+            N[:6, j] = out
+            if ykernel is not None:
+                N[6, j] = ykernel(u, du, e, 1.0, 1.0, 1.0)
         growth[name] = [np.linalg.eigvals(J - 1j * kk * A - kk * kk * (B @ N)).real.max()
                         / m.gamma_dot for kk in k]
     r, f = growth["R14"], growth["first"]
@@ -172,7 +182,7 @@ def test_diffusion_step_bound_covers_the_diffusion_matrix(rng):
     """imex.DIFFUSION_BOUND T/nu_min bounds the eigenvalues of R14's diffusion matrix."""
     from granhydro.couette.imex import DIFFUSION_BOUND
     from granhydro.couette.stability.dispersion import _regularisation
-    from granhydro.levels._regularised_generated import rates
+    from granhydro.levels._regularised_generated import kurtosis_rate, rates
 
     worst = 0.0
     for _ in range(300):
@@ -181,11 +191,11 @@ def test_diffusion_step_bound_covers_the_diffusion_matrix(rng):
         pxy = rng.uniform(-0.95, 0.95) * math.sqrt(p[0] * p[1])
         p, pxy = p * 3 * rho * T / p.sum(), pxy * 3 * rho * T / p.sum()
         q = rng.normal(size=2) * a * rho * T**1.5 * 0.3
-        U = np.array([rho, 0, 0, p[0], p[1], p[2], pxy, q[0], q[1], 0.0])
+        U = np.array([rho, 0, 0, p[0], p[1], p[2], pxy, q[0], q[1], rng.uniform(-0.2, 0.8)])
         e = rng.uniform(0.5, 1.0)
         B, _, N = _regularisation("R14", U, e, 1.0)
         km, kR = rates(e)
-        nu = min(km, kR) * rho * math.sqrt(T)
+        nu = min(km, kR, kurtosis_rate(e)) * rho * math.sqrt(T)
         worst = max(worst, np.abs(np.linalg.eigvals(B @ N)).max() / (T / nu))
     assert worst < DIFFUSION_BOUND
 

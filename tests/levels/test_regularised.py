@@ -129,6 +129,73 @@ def test_grad_residuals_equal_the_tensor_forms(rng):
         assert np.allclose(got, ref, rtol=1e-7, atol=1e-9), (got, ref)
 
 
+def _grad_values(u):
+    """rho <C^4 C_a> (3), rho <C^4 C_y C_b> (3), rho <C^2 C_y C_b> (3), rho <C^4> and
+    rho <C_y C_a C_b> (3x3) of distribution (12)."""
+    rho, T, P, Pi, q, a2 = _state(u)
+    w = rho * _W * grad_phi(_C, Pi / (rho * T), q / (rho * T**1.5), a2)
+    C = math.sqrt(T) * _C
+    C2 = np.einsum("ni,ni->n", C, C)
+    return (np.einsum("n,n,na->a", w, C2 * C2, C), np.einsum("n,n,n,nb->b", w, C2 * C2, C[:, 1], C),
+            np.einsum("n,n,n,nb->b", w, C2, C[:, 1], C), np.sum(w * C2 * C2),
+            np.einsum("n,n,na,nb->ab", w, C[:, 1], C, C))
+
+
+def _kurtosis_residual(U, y0):
+    """Res[C^4 C_y] of eq. (R1) over (12) with grad u = 0 (eq. (R10)): the time derivative
+    of the Grad value of rho <C^4 C_y> by the chain rule over the fields (central
+    differences of the quadrature), the fields' rates from their own balance laws (R1)
+    over (12)."""
+    u = U(y0)
+    rho, T, P, Pi, q, a2 = _state(u)
+    d = lambda k: d6(lambda y: _grad_values(U(y))[k], y0)  # noqa: E731
+    dP = d6(lambda y: _state(U(y))[2], y0)[:, 1]          # d_y P_ay
+    dt = np.zeros(10)                                       # primitive rates, G14 layout
+    dtP = -d(4)                                             # d_t P_ab = -d_y rho<C_y C_a C_b>
+    dt[3], dt[4], dt[5], dt[6] = dtP[0, 0], dtP[1, 1], dtP[2, 2], dtP[0, 1]
+    # d_t rho<C^2 C_a> = -d_y rho<C^2 C_y C_a> + (2 P_ab + tr P d_ab)/rho d_y P_by; q = half
+    dtq2 = -d(2) + (2 * P + np.trace(P) * np.eye(3)) @ dP / rho
+    dt[7], dt[8] = dtq2[0] / 2, dtq2[1] / 2
+    # d_t rho<C^4> = -d_y rho<C^4 C_y> + 4 rho<C^2 C_b>/rho d_y P_by, alpha2 = rho<C^4>/(15 rho T^2) - 1
+    dtc4 = -d(0)[1] + 8 * q @ dP / rho
+    dtT = (dt[3] + dt[4] + dt[5]) / (3 * rho)
+    dt[9] = dtc4 / (15 * rho * T * T) - 2 * (1 + a2) * dtT / T
+    h = 1e-5
+    grad_g = np.zeros(10)
+    for k in range(10):
+        up, um = u.copy(), u.copy()
+        sc = h * max(1.0, abs(u[k]))
+        up[k] += sc
+        um[k] -= sc
+        grad_g[k] = (_grad_values(up)[0][1] - _grad_values(um)[0][1]) / (2 * sc)
+    # <d(C^4 C_y)/dC_b> = (4 rho<C^2 C_b C_y> + rho<C^4> d_by)/rho
+    dpsi = (4 * _grad_values(u)[2] + _grad_values(u)[3] * np.array([0.0, 1.0, 0.0])) / rho
+    return grad_g @ dt + d(1)[1] - dpsi @ dP
+
+
+def test_kurtosis_flux_equals_the_balance_law_residual(rng):
+    """R14's Y_y (eq. (R10), rho and T gradients kept) is -Res[C^4 C_y]/nu_Y with the
+    residual of eq. (R1) formed independently (Gauss-Hermite moments of (12), the fields'
+    own balance laws, numerical chain rule), on profiles with every field varying; the
+    analysis kernel without the rho, T gradients agrees at uniform rho and tr P."""
+    for fixed in (False, True):
+        for _ in range(3):
+            U = smooth_profiles(rng, "G14")
+            if fixed:
+                U = _fixed_rho_T(U)
+            y0 = rng.uniform(-1, 1)
+            u = U(y0)
+            du = d6(U, y0)
+            rho, T = u[0], (u[3] + u[4] + u[5]) / (3 * u[0])
+            nu_Y = RG.kurtosis_rate(0.8) * rho * math.sqrt(T)
+            ref = _kurtosis_residual(U, y0)
+            got = -RG.kurtosis_flux(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+            assert got == pytest.approx(ref, rel=1e-6, abs=1e-8 * rho * T**2.5), (got, ref)
+            if fixed:
+                got0 = -RG.kurtosis_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+                assert got0 == pytest.approx(ref, rel=1e-6, abs=1e-8 * rho * T**2.5)
+
+
 def test_elastic_linear_limit_is_r13():
     """About rest (P = p I, q = 0, uniform rho, T): Res_m = 3 theta d_<i sigma_jk> and
     Res_R = 28/5 theta d_<i q_j>; with R13's Maxwell rates nu_m = 3/2 p/mu and
@@ -197,6 +264,43 @@ def test_production_rates_against_monte_carlo(e):
     kPR = -SQPI * (1 + e) * (3 - e) / 35
     m1, s1 = _mc_linear_production(xy, hR, e)
     assert abs(m1 - kPR) < 5 * s1 + 1e-3 * abs(kPR), (e, m1, kPR, s1)
+
+
+def _mc_linear_production_wide(psi, h, e, n, seed, s2=2.0):
+    """:func:`_mc_linear_production` with the velocities drawn from a Gaussian of variance
+    ``s2`` and reweighted to the unit Maxwellians (importance sampling for high-degree
+    integrands, whose tails a unit-Gaussian sample sees too rarely)."""
+    rng = np.random.default_rng(seed)
+    sd = math.sqrt(s2)
+    c1 = sd * rng.normal(size=(n, 3))
+    c2 = sd * rng.normal(size=(n, 3))
+    w = s2**3 * np.exp(-0.5 * (1 - 1 / s2) * (np.einsum("ni,ni->n", c1, c1)
+                                             + np.einsum("ni,ni->n", c2, c2)))
+    k = rng.normal(size=(n, 3))
+    k /= np.linalg.norm(k, axis=1)[:, None]
+    gk = np.einsum("ni,ni->n", c1 - c2, k)
+    k[gk < 0] *= -1
+    gk = np.abs(gk)
+    b = 0.5 * (1 + e) * gk
+    d = psi(c1 - b[:, None] * k) + psi(c2 + b[:, None] * k) - psi(c1) - psi(c2)
+    x = 2 * math.pi * gk * h(c2) * d * w
+    return x.mean(), x.std() / math.sqrt(n)
+
+
+@pytest.mark.parametrize("e", [1.0, 0.7])
+def test_kurtosis_rate_against_monte_carlo(e):
+    """nu_Y of the kurtosis flux's fifth moment (docs/regularised.md eq. (R5)):
+    Phi_Y = Y_x c_x (c^4 - 14 c^2 + 35)/280 (Y_x = 1), 4 x 10^6 Monte-Carlo collisions
+    drawn from a wider Gaussian (a tenth-degree integrand)."""
+    sq = lambda c: np.einsum("ni,ni->n", c, c)  # noqa: E731
+    c4x = lambda c: sq(c) ** 2 * c[:, 0]  # noqa: E731
+    hY = lambda c: c[:, 0] * (sq(c) ** 2 - 14 * sq(c) + 35) / 280  # noqa: E731
+    parts = [_mc_linear_production_wide(c4x, hY, e, 1_000_000, seed) for seed in range(4)]
+    m1 = np.mean([p[0] for p in parts])
+    s1 = math.sqrt(sum(p[1] ** 2 for p in parts)) / len(parts)
+    kY = RG.kurtosis_rate(e)
+    assert s1 < 0.02 * kY, (s1, kY)
+    assert abs(-m1 - kY) < 4 * s1, (e, -m1, kY, s1)
 
 
 def test_elastic_rates():

@@ -29,7 +29,7 @@ from numba import njit
 from pde.solvers.base import SolverBase
 
 from ..errors import ValidityError
-from ..levels._regularised_generated import REGULARISED, rates as regularised_rates
+from ..levels._regularised_generated import REGULARISED, kurtosis_rate, rates as regularised_rates
 from ..levels.tags import level_code
 from .enskog import add_enskog_rate
 from .kernels import N_PRODUCTIONS, hybrid_source, max_speed, rhs
@@ -93,7 +93,7 @@ def cfl_dt(V, dy, level, cfl):
     return cfl * dy / smax
 
 
-#: bound on the eigenvalues of R14's diffusion matrix in units of T/min(nu_m, nu_R)
+#: bound on the eigenvalues of R14's diffusion matrix in units of T/min(nu_m, nu_R, nu_Y)
 #: (docs/regularised.md §5: at most 3.99 over 3000 random anisotropic states)
 DIFFUSION_BOUND = 5.0
 #: explicit diffusion step h = DIFFUSION_NUMBER dy^2 / D_max (Heun: stable below 0.5)
@@ -105,7 +105,7 @@ def diffusion_dt(V, dy, e, sigma, m, g0):
     """Explicit step limit of R14's second-derivative terms (docs/regularised.md §5):
     ``DIFFUSION_NUMBER dy^2 / D_max`` with ``D_max = DIFFUSION_BOUND T / nu_min``."""
     km, kR = regularised_rates(e)
-    kmin = min(km, kR)
+    kmin = min(km, kR, kurtosis_rate(e))
     dmax = 0.0
     for i in range(V.shape[1]):
         rho = V[0, i]

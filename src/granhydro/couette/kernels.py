@@ -31,7 +31,7 @@ from numba import njit
 from ..geometry import BC_MAXWELL, BC_PERIODIC
 from ..levels._generated import (ODD_INDEX, SPEED_FACTOR, SPEED_PYY_ONLY, cons, hybrid_source,
                                  prim, transport, wall_face)
-from ..levels._regularised_generated import REGULARISED, regularised_flux
+from ..levels._regularised_generated import REGULARISED, kurtosis_flux, regularised_flux
 from ..levels.tags import level_code
 
 LIMITER_NONE, LIMITER_MINMOD, LIMITER_MC, LIMITER_CENTRAL = 0, 1, 2, 3
@@ -272,7 +272,7 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
     if reg:
         Fr = regularised_faces(U, Ub, dy, e, sigma, m, g0)
     else:
-        Fr = np.zeros((6, 1))
+        Fr = np.zeros((7, 1))
     for i in range(N):
         ui = U[:, i + 2]
         for k in range(nf):
@@ -284,17 +284,17 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
         for k in range(3, nf):
             out[k, i] = -tr[k] + (D[k, i + 1] - D[k, i]) / dy + src[k]
         if reg:
-            regularised_rate(Fr, i, dy, out)
+            regularised_rate(Fr, i, ui, dy, out)
 
 
 @njit(cache=True, nogil=True)
 def regularised_faces(U, Ub, dy, e, sigma, m, g0):
-    """Regularised moments (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy) on every face
-    (docs/regularised.md eq. (R4)): the face average of the reconstructed states and the
-    two-point gradient of the adjacent cells (ghost cells at walls)."""
+    """Regularised moments (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy, Y_y) on every face
+    (docs/regularised.md eqs. (R4), (R10)): the face average of the reconstructed states and
+    the two-point gradient of the adjacent cells (ghost cells at walls)."""
     nf = U.shape[0]
     nfaces = Ub.shape[1]
-    Fr = np.empty((6, nfaces))
+    Fr = np.empty((7, nfaces))
     grad = np.empty(nf)
     val = np.empty(6)
     for j in range(nfaces):
@@ -304,15 +304,19 @@ def regularised_faces(U, Ub, dy, e, sigma, m, g0):
         regularised_flux(Ub[:, j], grad, e, sigma, m, g0, val)
         for c in range(6):
             Fr[c, j] = val[c]
+        Fr[6, j] = kurtosis_flux(Ub[:, j], grad, e, sigma, m, g0)
     return Fr
 
 
 @njit(cache=True, nogil=True)
-def regularised_rate(Fr, i, dy, out):
-    """Add R14's extra rates of cell i (docs/regularised.md eq. (R6)):
-    ``dP_ab/dt -= d_y m_yab`` and ``dq_a/dt -= (1/2) d_y R_ya``, conservative differences of
-    the face values of :func:`regularised_faces`."""
+def regularised_rate(Fr, i, ui, dy, out):
+    """Add R14's extra rates of cell i (state ``ui``; docs/regularised.md eq. (R6)):
+    ``dP_ab/dt -= d_y m_yab``, ``dq_a/dt -= (1/2) d_y R_ya`` and
+    ``dalpha2/dt -= d_y Y_y / (15 rho T^2)``, differences of the face values of
+    :func:`regularised_faces` (conservative for P, q and rho <C^4>)."""
     for c in range(4):
         out[3 + c, i] -= (Fr[c, i + 1] - Fr[c, i]) / dy
     out[7, i] -= 0.5 * (Fr[4, i + 1] - Fr[4, i]) / dy
     out[8, i] -= 0.5 * (Fr[5, i + 1] - Fr[5, i]) / dy
+    T = (ui[3] + ui[4] + ui[5]) / (3.0 * ui[0])
+    out[9, i] -= (Fr[6, i + 1] - Fr[6, i]) / dy / (15.0 * ui[0] * T * T)

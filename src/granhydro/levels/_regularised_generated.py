@@ -16,7 +16,9 @@ FLUX_NAMES = ('m_yxx', 'm_yyy', 'm_yzz', 'm_yxy', 'R_xy', 'R_yy')
 #: linear production rates nu = kappa(e) g0 sigma^2 n sqrt(T) (exact integrator)
 #: kappa_m = -6*sqrt(pi)*(e - 3)*(e + 1)/5
 #: kappa_R = -sqrt(pi)*(e + 1)*(30*e**3 - 66*e**2 + 288*e - 499)/105
+#: kappa_Y = -sqrt(pi)*(e + 1)*(810*e**3 - 1194*e**2 + 3597*e - 5101)/840
 #: kappa_PR = sqrt(pi)*(e - 3)*(e + 1)/35
+#: kappa_qY = sqrt(pi)*(e + 1)*(51*e - 83)/840
 #: kappa_P = -4*sqrt(pi)*(e - 3)*(e + 1)/5
 #: kappa_q = -sqrt(pi)*(e + 1)*(33*e - 49)/15
 
@@ -25,6 +27,12 @@ FLUX_NAMES = ('m_yxx', 'm_yyy', 'm_yzz', 'm_yxy', 'R_xy', 'R_yy')
 def rates(e):
     """(kappa_m, kappa_R): nu = kappa g0 sigma^2 n sqrt(T) (docs/regularised.md (R5))."""
     return -6/5*sqrt(pi)*(e - 3)*(e + 1), -1/105*sqrt(pi)*(e + 1)*(30*e**3 - 66*e**2 + 288*e - 499)
+
+
+@njit(cache=True, nogil=True)
+def kurtosis_rate(e):
+    """kappa_Y: nu_Y = kappa_Y g0 sigma^2 n sqrt(T) (docs/regularised.md (R5))."""
+    return -1/840*sqrt(pi)*(e + 1)*(810*e**3 - 1194*e**2 + 3597*e - 5101)
 
 
 @njit(cache=True, nogil=True)
@@ -216,5 +224,142 @@ def regularised_flux_nonequilibrium(u, du, e, sigma, m, g0, out):
     out[4] = -14/15*r17*(P_xx*d_q_x - 5*P_xy*d_q_y + P_yy*d_q_x + P_zz*d_q_x + d_P_xx*q_x - 3*d_P_xy*q_y - 2*d_P_yy*q_x + d_P_zz*q_x)
     out[5] = -14/45*r17*(P_xx*r18 - 6*P_yy*d_q_y + P_zz*r18 + d_P_xx*r19 + 6*d_P_xy*q_x - 8*d_P_yy*q_y + d_P_zz*r19)
 
+
+@njit(cache=True, nogil=True)
+def kurtosis_flux(u, du, e, sigma, m, g0):
+    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14
+    layout), eqs. (R4), (R10) of docs/regularised.md; R14: with the rho and T gradients."""
+    rho = u[0]
+    u_x = u[1]
+    u_y = u[2]
+    P_xx = u[3]
+    P_yy = u[4]
+    P_zz = u[5]
+    P_xy = u[6]
+    q_x = u[7]
+    q_y = u[8]
+    alpha2 = u[9]
+    d_rho = du[0]
+    d_u_x = du[1]
+    d_u_y = du[2]
+    d_P_xx = du[3]
+    d_P_yy = du[4]
+    d_P_zz = du[5]
+    d_P_xy = du[6]
+    d_q_x = du[7]
+    d_q_y = du[8]
+    d_alpha2 = du[9]
+    T = (P_xx + P_yy + P_zz) / (3.0 * rho)
+    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)
+    r0 = 1/rho
+    r1 = 4*r0
+    r2 = d_P_xx*r1
+    r3 = P_xx*P_yy
+    r4 = d_P_yy*r1
+    r5 = d_P_zz*r1
+    r6 = 8*r0
+    r7 = P_xx*P_zz
+    r8 = r6*r7
+    r9 = P_yy*P_zz
+    r10 = P_xx**2
+    r11 = P_xx**3
+    r12 = d_alpha2*r0
+    r13 = 5*r12
+    r14 = d_rho/rho**2
+    r15 = 4*r14
+    r16 = P_yy**2
+    r17 = r16*r6
+    r18 = P_yy**3
+    r19 = r14*r18
+    r20 = P_zz**2
+    r21 = P_zz**3
+    r22 = P_yy*r7
+    r23 = alpha2*r0
+    r24 = 50*r23
+    r25 = r24*r3
+    r26 = 20*alpha2
+    r27 = d_P_yy*r0*r26
+    r28 = r24*r7
+    r29 = r24*r9
+    r30 = P_xx*r16
+    r31 = 15*r12
+    r32 = 12*r14
+    r33 = P_xx*r20
+    r34 = P_yy*r31
+    r35 = P_zz*r31
+    r36 = P_zz*r32
+    r37 = r10*r23
+    r38 = 25*d_P_xx
+    r39 = 10*d_P_yy
+    r40 = 25*d_P_zz
+    r41 = r14*r26
+    r42 = r23*r38
+    r43 = r23*r39
+    r44 = r23*r40
+    r45 = alpha2*r14
+    r46 = 60*r45
+    r47 = P_yy*r46
+    r48 = P_zz*r46
+    val = -7/27*r0*(d_P_xx*r17 + d_P_xx*r25 + d_P_xx*r28 + d_P_xx*r29 - d_P_xx*r8 + d_P_yy*r17 - d_P_yy*r8 + d_P_zz*r17 + d_P_zz*r25 + d_P_zz*r28 + d_P_zz*r29 - d_P_zz*r8 - 72*d_q_y*q_y - r10*r2 + r10*r34 + r10*r35 + r10*r36 - r10*r4 - r10*r47 - r10*r48 - r10*r5 + r11*r13 + r11*r15 - r11*r41 + 30*r12*r22 + r13*r18 + r13*r21 + r15*r21 + r16*r35 - r16*r36 + r16*r42 + r16*r43 + r16*r44 - r16*r48 - r19*r26 - 8*r19 - r2*r20 + r2*r3 + r2*r9 + r20*r34 - r20*r4 + r20*r42 + r20*r43 + r20*r44 - r20*r47 - r20*r5 - r21*r41 - 120*r22*r45 + r27*r3 + r27*r7 + r27*r9 + r3*r4 + r3*r5 + r30*r31 - r30*r32 - r30*r46 + r31*r33 + r32*r33 - r33*r46 + r37*r38 + r37*r39 + r37*r40 + r4*r9 + r5*r9)/nu_Y
+    return val
+
+
+@njit(cache=True, nogil=True)
+def kurtosis_flux_nonequilibrium(u, du, e, sigma, m, g0):
+    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14
+    layout), eqs. (R4), (R10) of docs/regularised.md; analysis only: gradients of Pi, q, alpha2."""
+    rho = u[0]
+    u_x = u[1]
+    u_y = u[2]
+    P_xx = u[3]
+    P_yy = u[4]
+    P_zz = u[5]
+    P_xy = u[6]
+    q_x = u[7]
+    q_y = u[8]
+    alpha2 = u[9]
+    d_rho = du[0]
+    d_u_x = du[1]
+    d_u_y = du[2]
+    d_P_xx = du[3]
+    d_P_yy = du[4]
+    d_P_zz = du[5]
+    d_P_xy = du[6]
+    d_q_x = du[7]
+    d_q_y = du[8]
+    d_alpha2 = du[9]
+    T = (P_xx + P_yy + P_zz) / (3.0 * rho)
+    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)
+    r0 = 1/rho
+    r1 = 5*r0
+    r2 = d_alpha2*r1
+    r3 = P_xx*r0
+    r4 = P_yy*alpha2
+    r5 = 10*r3
+    r6 = r4*r5
+    r7 = d_P_yy*r0
+    r8 = 20*P_xx*r7
+    r9 = P_zz*alpha2
+    r10 = r5*r9
+    r11 = P_zz*r4
+    r12 = 10*r0*r11
+    r13 = P_yy**2
+    r14 = 15*d_alpha2
+    r15 = r14*r3
+    r16 = P_zz**2
+    r17 = P_xx**2
+    r18 = r0*r14
+    r19 = P_yy*r18
+    r20 = P_zz*r18
+    r21 = alpha2*r17
+    r22 = d_P_xx*r1
+    r23 = 10*r7
+    r24 = d_P_zz*r1
+    r25 = alpha2*r22
+    r26 = alpha2*r23
+    r27 = alpha2*r24
+    val = -7/27*r0*(P_xx**3*r2 + P_yy**3*r2 + 30*P_yy*P_zz*d_alpha2*r3 + P_zz**3*r2 + d_P_xx*r10 + d_P_xx*r12 + d_P_xx*r6 + d_P_zz*r10 + d_P_zz*r12 + d_P_zz*r6 - 72*d_q_y*q_y - 20*r11*r7 + r13*r15 + r13*r20 + r13*r25 - r13*r26 + r13*r27 + r15*r16 + r16*r19 + r16*r25 - r16*r26 + r16*r27 + r17*r19 + r17*r20 + r21*r22 - r21*r23 + r21*r24 - r4*r8 - r8*r9)/nu_Y
+    return val
+
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "d46d35e3a6876a21"
+INPUTS_HASH = "feaf733941329862"

@@ -44,6 +44,8 @@ from .symbolic import C_SYM, average, primitive_system
 BASE = "G14"
 #: regularised moments the 1-D fluxes need, in kernel output order
 FLUX_NAMES = ("m_yxx", "m_yyy", "m_yzz", "m_yxy", "R_xy", "R_yy")
+#: the regularised fifth moment of the kurtosis flux (its own kernel)
+KURTOSIS_FLUX_NAME = "Y_y"
 _AX = {"x": 0, "y": 1, "z": 2}
 
 
@@ -62,6 +64,13 @@ def psi_m(i: int, j: int, k: int):
     d = lambda a, b: 1 if a == b else 0  # noqa: E731
     return sp.expand(C[i] * C[j] * C[k]
                      - C2 * (C[i] * d(j, k) + C[j] * d(i, k) + C[k] * d(i, j)) / 5)
+
+
+def psi_y(i: int):
+    """``C^4 C_i``: the moment whose flux enters the kurtosis (rho <C^4>) balance."""
+    C = C_SYM
+    C2 = sum(c * c for c in C)
+    return sp.expand(C2 * C2 * C[i])
 
 
 def psi_w(i: int, j: int):
@@ -135,12 +144,19 @@ def production_rates(esym: sp.Symbol | None = None) -> dict[str, sp.Expr]:
     productions are ``aleph[m C_<i C_j C_k>] = -nu_m m_ijk`` and
     ``aleph[m C^2 C_<i C_j>] = -nu_R R_ij + ...`` (plus a coupling of ``R`` into the stress
     production, ``aleph[m C_<i C_j>] = kappa_PR g0 sigma^2 n sqrt(T) R_ij/T``, reported, not
-    used: R14 keeps G14's productions).
+    used: R14 keeps G14's productions).  The kurtosis flux's fifth moment
+    ``Y_i = rho <C^4 C_i> - (its value under (12))`` has the extension
+
+        Phi_Y = Y_i c_i (c^4 - 14 c^2 + 35) / (280 rho T^(5/2))
+
+    (orthogonal to every field of (12)), the rate ``aleph[m C^4 C_i] = -nu_Y Y_i + ...`` and a
+    coupling ``kappa_qY`` into the heat-flux production (reported, not used).
 
     Returns
     -------
     dict
-        ``kappa_m``, ``kappa_R``, ``kappa_PR`` (sqrt(pi) times polynomials in e) and, for
+        ``kappa_m``, ``kappa_R``, ``kappa_Y``, ``kappa_PR``, ``kappa_qY`` (sqrt(pi) times
+        polynomials in e) and, for
         reference, ``kappa_P`` and ``kappa_q`` of the same integrator (stress and heat-flux
         relaxation rates of (12), ``nu = kappa g0 sigma^2 n sqrt(T)``).
     """
@@ -157,10 +173,14 @@ def production_rates(esym: sp.Symbol | None = None) -> dict[str, sp.Expr]:
     xy = lambda c: c[0] * c[1]  # noqa: E731
     hR = lambda c: c[0] * c[1] * (dot(c, c) - 7) / 14  # noqa: E731  (R_xy = R_yx = 1)
     c2x = lambda c: dot(c, c) * c[0]  # noqa: E731
+    c4x = lambda c: dot(c, c) ** 2 * c[0]  # noqa: E731
+    hY = lambda c: c[0] * (dot(c, c) ** 2 - 14 * dot(c, c) + 35) / 280  # noqa: E731  (Y_x = 1)
     out = {
         "kappa_m": -lin(xyz, xyz),          # m_xyz = 1: Phi_m = c_x c_y c_z
         "kappa_R": -lin(c2xy, hR),
+        "kappa_Y": -lin(c4x, hY),
         "kappa_PR": lin(xy, hR),
+        "kappa_qY": lin(c2x, hY),
         "kappa_P": -lin(xy, xy),             # pi_xy = 1: Phi = c_x c_y
         "kappa_q": -lin(c2x, basis_q(0)) / 2,
     }
@@ -213,10 +233,23 @@ def regularised_moments(variant: str = "R14") -> dict[str, sp.Expr]:
     return out
 
 
+@lru_cache(maxsize=None)
+def kurtosis_flux(hydrodynamic: bool = True) -> sp.Expr:
+    """``Y_y = -Res[C^4 C_y] / nu_Y`` (docs/regularised.md eqs. (R4), (R10)): the first-order
+    correction of the fifth moment ``rho <C^4 C_y>`` in the flux of the kurtosis balance.
+
+    ``hydrodynamic=True`` (R14) keeps the gradients of ``rho`` and ``T``; ``False`` drops
+    them (analysis only).  Returns an expression in the field and gradient symbols and
+    ``nu_Y``.
+    """
+    nu_Y = sp.Symbol("nu_Y", positive=True)
+    return -grad_residual(psi_y(1), hydrodynamic) / nu_Y
+
+
 def extra_rate_formulas() -> str:
     """The extra primitive rates (docs/regularised.md eq. (R6)), as the kernel applies them."""
-    return ("dP_ab/dt += -d_y m_yab;  dq_a/dt += -(1/2) d_y R_ya - m_yab d_y u_b;  "
-            "dalpha2/dt += -4 R_yb d_y u_b / (15 rho T^2)")
+    return ("dP_ab/dt += -d_y m_yab;  dq_a/dt += -(1/2) d_y R_ya;  "
+            "dalpha2/dt += -d_y Y_y / (15 rho T^2)")
 
 
 def generate_source() -> str:
@@ -244,7 +277,11 @@ def generate_source() -> str:
     out += ["", "", "@njit(cache=True, nogil=True)",
             "def rates(e):",
             '    """(kappa_m, kappa_R): nu = kappa g0 sigma^2 n sqrt(T) (docs/regularised.md (R5))."""',
-            f"    return {pr.doprint(rates['kappa_m'])}, {pr.doprint(rates['kappa_R'])}"]
+            f"    return {pr.doprint(rates['kappa_m'])}, {pr.doprint(rates['kappa_R'])}",
+            "", "", "@njit(cache=True, nogil=True)",
+            "def kurtosis_rate(e):",
+            '    """kappa_Y: nu_Y = kappa_Y g0 sigma^2 n sqrt(T) (docs/regularised.md (R5))."""',
+            f"    return {pr.doprint(rates['kappa_Y'])}"]
     for fname, variant, doc in (
             ("regularised_flux", "R14", "R14: rho, T gradients in R, not in m"),
             ("regularised_flux_full", "full", "analysis only: + the rho and T gradients in m, "
@@ -265,4 +302,18 @@ def generate_source() -> str:
                 "    nu_m = km * base",
                 "    nu_R = kR * base"]
         out += assign([(f"out[{k}]", moms[n]) for k, n in enumerate(FLUX_NAMES)], prefix="r")
+    for fname, hydro, doc in (
+            ("kurtosis_flux", True, "R14: with the rho and T gradients"),
+            ("kurtosis_flux_nonequilibrium", False, "analysis only: gradients of Pi, q, "
+                                                    "alpha2")):
+        out += ["", "", "@njit(cache=True, nogil=True)",
+                f"def {fname}(u, du, e, sigma, m, g0):",
+                '    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14',
+                f'    layout), eqs. (R4), (R10) of docs/regularised.md; {doc}."""']
+        out += unpack([str(x) for x in U], "u")
+        out += unpack([str(x) for x in dU], "du")
+        out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
+                "    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)"]
+        out += assign([("val", kurtosis_flux(hydro))], prefix="r")
+        out += ["    return val"]
     return "\n".join(out) + "\n"

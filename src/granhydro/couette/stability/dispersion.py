@@ -169,30 +169,32 @@ def _regularised(level: str) -> bool:
 def _regularisation(level: str, U0, e: float, g0: float):
     """``(B, C_x, N)`` of R14's extra rates linearised about uniform shear (eq. (R9)).
 
-    The regularised moments ``Phi = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy)`` are linear in
-    the gradients, ``Phi = N(U) dU/dy`` (no ``d u_x``, ``d u_y``), and vanish at ``U0``; R14's
-    extra rates ``B d_y Phi`` linearise to ``-k^2 B N``.  ``C_x`` holds the coefficients of
-    ``d_y u_x`` of the product terms ``-m_yab d_y u_b`` (q rows) and ``-4 R_yb d_y u_b/(15 rho
+    The regularised moments ``Phi = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy, Y_y)`` are
+    linear in the gradients, ``Phi = N(U) dU/dy`` (no ``d u_x``, ``d u_y``), and vanish at
+    ``U0``; R14's extra rates ``B d_y Phi`` linearise to ``-k^2 B N``.  ``C_x`` holds the
+    coefficients of ``d_y u_x`` of the product terms ``-m_yab d_y u_b`` (q rows) and ``-4 R_yb d_y u_b/(15 rho
     T^2)`` (alpha2 row) of the exact balance laws, which R14 leaves out (with them the
     linearisation would add ``i k gamma C_x N``; docs/regularised.md §4 shows that this
     variant is ill-posed again).
     """
-    from ...levels._regularised_generated import regularised_flux
+    from ...levels._regularised_generated import kurtosis_flux, regularised_flux
 
     nf = len(U0)
-    N = np.zeros((6, nf))
+    N = np.zeros((7, nf))
     out = np.empty(6)
     for j in range(nf):
         du = np.zeros(nf)
         du[j] = 1.0
         regularised_flux(U0, du, e, 1.0, 1.0, g0, out)
-        N[:, j] = out
-    B = np.zeros((nf, 6))
+        N[:6, j] = out
+        N[6, j] = kurtosis_flux(U0, du, e, 1.0, 1.0, g0)
+    rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3.0 * U0[0])
+    B = np.zeros((nf, 7))
     for c in range(4):
         B[3 + c, c] = -1.0                    # dP_ab/dt -= d_y m_yab
     B[7, 4] = B[8, 5] = -0.5                  # dq_a/dt -= (1/2) d_y R_ya
-    rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3.0 * U0[0])
-    Cx = np.zeros((nf, 6))                    # coefficients of d_y u_x in the product terms
+    B[9, 6] = -1.0 / (15.0 * rho * T * T)     # dalpha2/dt -= d_y Y_y / (15 rho T^2)
+    Cx = np.zeros((nf, 7))                    # coefficients of d_y u_x in the product terms
     Cx[7, 0] = -1.0                           # q_x: - m_yxx d_y u_x
     Cx[8, 3] = -1.0                           # q_y: - m_yxy d_y u_x
     Cx[9, 4] = -4.0 / (15.0 * rho * T * T)    # alpha2: - 4 R_xy d_y u_x / (15 rho T^2)
