@@ -7,11 +7,14 @@ steady Couette states carry a heat flux, and the products q x grad(rho, T) of R'
 (eq. (R8)) enter the linearisation only there. Per cell of the steady states of G14 and R14
 (cases/couette_suspension.toml, N = 200), this prints the largest
 ``Re s / gamma_dot`` of the principal part ``-i k A(U) - k^2 B N(U)`` (eq. (R9) without the
-bounded source Jacobian) at ``k lambda = 10 ... 1e6``, for R14's kernels, for R14 without
+bounded source Jacobian) at ``k lambda = 10 ... 1e5``, for R14's kernels, for R14 without
 its kurtosis flux (eq. (R10)), and for its first version (gradients of Pi, q, alpha2 only in
 m and R, no kurtosis flux: ``regularised_flux_nonequilibrium``).
 Then the same with the source Jacobian (the full ``L(k)`` of eq. (R9)) about uniform shear
 (e = 0.9, St = 10, reduced units) with a heat flux added, ``q = (a_x, a_y) rho T^(3/2)``.
+Above ``k lambda ~ 3e5`` the double-precision eigenvalues lose the bounded part to
+round-off (checked with 60-digit mpmath: R14 at e = 0.9, St = 10 gives -0.0801 at 1e4, 1e6
+and 3e6, where numpy gives -0.080, +0.19 and +2.6), so the scan stops at 1e5.
 A few seconds once compiled.
 """
 
@@ -33,7 +36,7 @@ from granhydro.couette.stability.speeds import transport_jacobian
 from granhydro.levels import _regularised_generated as RG
 
 ROOT = Path(__file__).resolve().parents[2]
-KS = np.array([1e1, 1e2, 1e3, 1e4, 1e5, 1e6])
+KS = np.array([1e1, 1e2, 1e3, 1e4, 1e5])
 
 
 VARIANTS = {"R14": (RG.regularised_flux, RG.kurtosis_flux),
@@ -95,9 +98,9 @@ def with_heat_flux(e=0.9, St=10.0, fluxes=((0.0, 0.0), (0.02, 0.0), (0.1, 0.0), 
     m = CouetteModel(level="R14", e=e, St=St, phi=0.01)
     U0 = D.uniform_shear_primitive("R14", "second", e, St, 0.01, 1.0, 0.0)
     rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3 * U0[0])
-    k = np.array([1e2, 1e4, 1e6]) / m.mean_free_path
+    k = np.array([1e2, 1e3, 1e4, 1e5]) / m.mean_free_path
     print(f"uniform shear e = {e}, St = {St:g} with q = (a_x, a_y) rho T^1.5; "
-          "largest Re s/gamma_dot at k lambda = 1e2, 1e4, 1e6")
+          "largest Re s/gamma_dot at k lambda = 1e2, 1e3, 1e4, 1e5")
     for ax, ay in fluxes:
         u = U0.copy()
         u[7], u[8] = ax * rho * T**1.5, ay * rho * T**1.5

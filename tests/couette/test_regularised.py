@@ -130,8 +130,8 @@ def test_dispersion_growth_bounded_and_negative(e, St):
 def test_growth_with_a_heat_flux_is_bounded_for_r14_not_for_its_first_version(ax, ay):
     """docs/regularised.md §4, frozen coefficients: uniform shear (e = 0.9, St = 10) with a
     heat flux q = (ax, ay) rho T^1.5 added, full L(k) of eq. (R9). R14's growth saturates
-    (k lambda 1e4 and 1e6 agree); with the first version's kernel (no rho, T gradients in
-    R) it grows like sqrt(k) (tenfold over two decades)."""
+    (k lambda 1e3 and 1e5 agree); with the first version's kernel (no rho, T gradients in
+    R, no kurtosis flux) it grows like sqrt(k) (tenfold over two decades)."""
     from granhydro import units
     from granhydro.couette.stability import dispersion as D
     from granhydro.couette.stability.speeds import transport_jacobian
@@ -153,7 +153,7 @@ def test_growth_with_a_heat_flux_is_bounded_for_r14_not_for_its_first_version(ax
         J[:, j] = D._G("R14", up, uy, 0.0, units.GAMMA_DOT_REDUCED / St, e, True, 1.0).imag / h
     A = transport_jacobian("R14", u)
     B, _, _ = D._regularisation("R14", u, e, 1.0)
-    k = np.array([1e4, 1e6]) / m.mean_free_path
+    k = np.array([1e3, 1e5]) / m.mean_free_path
     growth = {}
     for name, kernel, ykernel in (("R14", RG.regularised_flux, RG.kurtosis_flux),
                                   ("first", RG.regularised_flux_nonequilibrium, None)):
