@@ -7,7 +7,7 @@ R14 changed two sources the table keys hash (couette/kernels.py: the regularised
 R14, behind a branch not taken by other levels; stability/dispersion.py: R14's diffusion
 term, zero for other levels), so every shipped entry became stale although G13's and G14's
 values cannot change.  Rather than recomputing them (45 min), this script recomputes a
-sample of G13/G14 nodes (they must agree bit for bit, else it stops), keeps their values
+sample of G13/G14/A14 nodes (they must agree bit for bit, else it stops), keeps their values
 under the new keys (a few seconds) and, with ``--r14``, bisects R14's nodes and edge
 midpoints like ``table.generate`` (about 4 s per node at the inelastic end, tens of minutes
 in all).  Without ``--r14`` R14 has no table entries and ``check_grid`` bisects for it
@@ -27,7 +27,8 @@ from granhydro.couette.stability import _grid_table as old
 from granhydro.couette.stability import table as T
 
 SAMPLES = [("G14", "second", "mc", 5, 2), ("G14", "linear", "central", 2, 4),
-           ("G13", "second", "none", 7, 0), ("G14", "second", "minmod", 4, 6)]
+           ("G13", "second", "none", 7, 0), ("G14", "second", "minmod", 4, 6),
+           ("A14", "exact", "mc", 5, 2)]
 
 
 def main() -> None:
