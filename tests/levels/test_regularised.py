@@ -405,3 +405,25 @@ def test_closed_forms_of_docs(rng):
         ref = np.array([R7[1, 0, 0], R7[1, 1, 1], R7[1, 2, 2], R7[1, 0, 1], R8[0, 1], R8[1, 1]])
         got = -out * np.array([nu_m] * 4 + [nu_R] * 2)
         assert np.allclose(got, ref, rtol=1e-12, atol=1e-13 * np.max(np.abs(ref)))
+
+
+def test_kurtosis_flux_closed_form_of_docs(rng):
+    """docs/regularised.md eq. (R10), any gradients (1-D, grad u dropped):
+    Res[C^4 C_y] = 35 p theta^2 d alpha2 - 35 theta^2 alpha2 d Pi_yy - (56/3) q_y d q_y / rho
+    + 28 theta (Pi_yy + 5 p alpha2) d theta; no density gradient; the analysis kernel
+    without the rho, T gradients drops the last term."""
+    for _ in range(4):
+        u = smooth_profiles(rng, "G14")(rng.uniform(-1, 1))
+        du = rng.normal(size=10)
+        rho, T, P, Pi, q, a2 = _state(u)
+        p = rho * T
+        dp = (du[3] + du[4] + du[5]) / 3
+        dT = (dp - T * du[0]) / rho
+        dPiyy = du[4] - dp
+        base = (35 * p * T * T * du[9] - 35 * T * T * a2 * dPiyy - 56 / 3 * q[1] * du[8] / rho)
+        full = base + 28 * T * (Pi[1, 1] + 5 * p * a2) * dT
+        nu_Y = RG.kurtosis_rate(0.8) * rho * math.sqrt(T)
+        got = -RG.kurtosis_flux(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+        got0 = -RG.kurtosis_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+        assert got == pytest.approx(full, rel=1e-12, abs=1e-13 * abs(base))
+        assert got0 == pytest.approx(base, rel=1e-12, abs=1e-13 * abs(base))
