@@ -8,8 +8,9 @@ Writes ``dispersion_R14.png`` / ``.csv`` (largest continuous growth rate ``Re s/
 against ``k lambda`` for G14, R14 and two variants of R14 that docs/regularised.md §4 shows
 to be ill-posed or worse: the full first-order residual with the rho and T gradients, and
 R14 with the product terms ``m d u``, ``R d u``; e = 0.9, St = inf and 10) and prints the
-table of docs/regularised.md §4 (about 1 min), with four more variants at k lambda = 1e4:
-R14 without its kurtosis flux (eq. (R10)), m's density-gradient term split by ``theta d ln rho = d p/rho - d theta`` into its pressure
+table of docs/regularised.md §4 (about 1 min), with five more variants at k lambda = 1e4:
+R14 without its kurtosis flux (eq. (R10)) and with it but without its temperature term,
+m's density-gradient term split by ``theta d ln rho = d p/rho - d theta`` into its pressure
 and its temperature part, and the production coupling ``kappa_PR`` of R into the stresses
 (eq. (R5)) with R's consistent rate ``kappa_R + 7 kappa_PR``.
 """
@@ -32,7 +33,8 @@ from granhydro import units  # noqa: E402
 from granhydro.couette import stability as S  # noqa: E402
 from granhydro.couette.model import CouetteModel  # noqa: E402
 from granhydro.couette.stability import dispersion as D  # noqa: E402
-from granhydro.levels._regularised_generated import rates, regularised_flux_full  # noqa: E402
+from granhydro.levels._regularised_generated import (  # noqa: E402
+    kurtosis_flux_nonequilibrium, rates, regularised_flux_full)
 
 PHI = 0.01
 
@@ -59,7 +61,8 @@ def variant_growth(e, St, ks, variant):
     pressure / temperature part of m's term ``-3 theta Pi_<ij d_k> ln rho``) or "kappa_PR"
     (R14 plus ``dP_ab/dt += kappa_PR g0 sigma^2 n sqrt(T) R_ab/T``, R with the rate
     ``kappa_R + 7 kappa_PR``: ``+ i k C R(k)`` in eq. (R9)) or "no Y" (R14 without its
-    kurtosis flux, eq. (R10))."""
+    kurtosis flux, eq. (R10)) or "Y no T" (its kurtosis flux without the temperature-gradient
+    term of eq. (R10): ``kurtosis_flux_nonequilibrium``)."""
     m = CouetteModel(level="R14", e=e, St=St, phi=PHI)
     J0, A0, U0, K2 = D._linear_operator(*D._model_params(m), 0.0)
     B, Cx, N = D._regularisation("R14", U0, e, 1.0)
@@ -105,9 +108,14 @@ def variant_growth(e, St, ks, variant):
         for c in range(4):
             C[3 + c, c] = kPR * base / T
         A = A0 - C @ NR                     # -i k A gains + i k C N_R
-    elif variant == "no Y":
+    elif variant in ("no Y", "Y no T"):
         N = N.copy()
         N[6] = 0.0
+        if variant == "Y no T":
+            for j in range(nf):
+                du = np.zeros(nf)
+                du[j] = 1.0
+                N[6, j] = kurtosis_flux_nonequilibrium(U0, du, e, 1.0, 1.0, 1.0)
         K2 = B @ N
     elif variant == "products":
         A = A0 - units.GAMMA_DOT_REDUCED * (Cx @ N)
@@ -166,13 +174,13 @@ def main() -> int:
             p = variant_growth(e, St, [1e4], "products")
             print(f"| {e} | {St:g} | {g[0]:+.3f} | {g[1]:+.1f} | {r[0]:+.3f} | {r[1]:+.3f} | "
                   f"{r[2]:+.3f} | {f[0]:+.1f} | {p[0]:+.3f} |")
-            v = [variant_growth(e, St, [1e4], name)[0] for name in ("no Y", "m dp", "m dtheta",
-                                                                      "kappa_PR")]
-            rows2.append(f"| {e} | {St:g} | {v[0]:+.3f} | {v[1]:+.3f} | {v[2]:+.1f} | "
-                         f"{v[3]:+.3f} |")
-    print("\n| e | St | R14 without Y, 1e4 | R14 + m's d p part, 1e4 | "
-          "R14 + m's d theta part, 1e4 | R14 + kappa_PR, 1e4 |")
-    print("|---|---|---|---|---|---|")
+            v = [variant_growth(e, St, [1e4], name)[0]
+                 for name in ("no Y", "Y no T", "m dp", "m dtheta", "kappa_PR")]
+            rows2.append(f"| {e} | {St:g} | {v[0]:+.3f} | {v[1]:+.3f} | {v[2]:+.3f} | "
+                         f"{v[3]:+.1f} | {v[4]:+.3f} |")
+    print("\n| e | St | R14 without Y, 1e4 | R14, Y without its d theta term, 1e4 | "
+          "R14 + m's d p part, 1e4 | R14 + m's d theta part, 1e4 | R14 + kappa_PR, 1e4 |")
+    print("|---|---|---|---|---|---|---|")
     print("\n".join(rows2))
     return 0
 
