@@ -362,4 +362,4 @@ def kurtosis_flux_nonequilibrium(u, du, e, sigma, m, g0):
     return val
 
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "feaf733941329862"
+INPUTS_HASH = "053e3fd97a952bdc"

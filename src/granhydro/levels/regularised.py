@@ -1,10 +1,10 @@
 """Regularised 14-moment closure R14 (derivation time only: sympy).  docs/regularised.md.
 
 G14 sets the moments beyond its 14 fields to the values of Grad's distribution (12): the
-traceless third moment ``m_ijk = rho <C_<i C_j C_k>>`` to 0 and the traceless fourth moment
-``w_ij = rho <C^2 C_<i C_j>>`` to ``7 T Pi_ij``.  R14 corrects both from their own balance
-laws, by order of magnitude as in Struchtrup & Torrilhon's R13 (docs/regularised.md, eqs.
-(R1)-(R6)):
+traceless third moment ``m_ijk = rho <C_<i C_j C_k>>`` to 0, the traceless fourth moment
+``w_ij = rho <C^2 C_<i C_j>>`` to ``7 T Pi_ij`` and the kurtosis flux ``rho <C^4 C_i>`` to
+its Grad value.  R14 corrects all three from their own balance laws, by order of magnitude
+as in Struchtrup & Torrilhon's R13 (docs/regularised.md, eqs. (R1)-(R10)):
 
 * the balance law of a peculiar moment ``psi(C)`` (docs/regularised.md eq. (R1))
 
@@ -23,7 +23,9 @@ laws, by order of magnitude as in Struchtrup & Torrilhon's R13 (docs/regularised
   R14's homogeneous equations are G14's.  In ``m`` the gradients of ``rho`` and ``T`` are
   dropped as well (its term ``-3 theta Pi_<ij d_k> ln rho`` makes the system ill-posed about
   uniform shear); in ``R`` they are kept (eq. (R8): ``q_<i d_j> theta - theta q_<i d_j> ln
-  rho``, products with ``q``, which vanish in the linearisation about any homogeneous state).
+  rho``, products with ``q``, which vanish in the linearisation about any homogeneous state)
+  and in the kurtosis flux ``Y_y`` (eq. (R10): a ``d theta`` term, bounded growth about
+  uniform shear, docs/regularised.md §4).
 
 Everything is 1-D plane Couette (fields depend on ``y``), in the field symbols of
 :func:`granhydro.levels.symbolic.conservative_system` (G14) and gradient symbols ``d_<field>``.
