@@ -8,7 +8,9 @@
   of p/mu; the residuals are collision-model independent);
 * the linear production rates nu_m, nu_R of the exact integrator: a Monte-Carlo evaluation of
   the collision integral;
-* homogeneous states: the corrections vanish and R14's rates equal G14's.
+* homogeneous states: the corrections vanish and R14's rates equal G14's; at q = 0 (every
+  homogeneous state) R14's kernel is its first version's, so the linearisation about
+  uniform shear is unchanged.
 """
 
 from __future__ import annotations
@@ -127,6 +129,73 @@ def test_grad_residuals_equal_the_tensor_forms(rng):
         assert np.allclose(got, ref, rtol=1e-7, atol=1e-9), (got, ref)
 
 
+def _grad_values(u):
+    """rho <C^4 C_a> (3), rho <C^4 C_y C_b> (3), rho <C^2 C_y C_b> (3), rho <C^4> and
+    rho <C_y C_a C_b> (3x3) of distribution (12)."""
+    rho, T, P, Pi, q, a2 = _state(u)
+    w = rho * _W * grad_phi(_C, Pi / (rho * T), q / (rho * T**1.5), a2)
+    C = math.sqrt(T) * _C
+    C2 = np.einsum("ni,ni->n", C, C)
+    return (np.einsum("n,n,na->a", w, C2 * C2, C), np.einsum("n,n,n,nb->b", w, C2 * C2, C[:, 1], C),
+            np.einsum("n,n,n,nb->b", w, C2, C[:, 1], C), np.sum(w * C2 * C2),
+            np.einsum("n,n,na,nb->ab", w, C[:, 1], C, C))
+
+
+def _kurtosis_residual(U, y0):
+    """Res[C^4 C_y] of eq. (R1) over (12) with grad u = 0 (eq. (R10)): the time derivative
+    of the Grad value of rho <C^4 C_y> by the chain rule over the fields (central
+    differences of the quadrature), the fields' rates from their own balance laws (R1)
+    over (12)."""
+    u = U(y0)
+    rho, T, P, Pi, q, a2 = _state(u)
+    d = lambda k: d6(lambda y: _grad_values(U(y))[k], y0)  # noqa: E731
+    dP = d6(lambda y: _state(U(y))[2], y0)[:, 1]          # d_y P_ay
+    dt = np.zeros(10)                                       # primitive rates, G14 layout
+    dtP = -d(4)                                             # d_t P_ab = -d_y rho<C_y C_a C_b>
+    dt[3], dt[4], dt[5], dt[6] = dtP[0, 0], dtP[1, 1], dtP[2, 2], dtP[0, 1]
+    # d_t rho<C^2 C_a> = -d_y rho<C^2 C_y C_a> + (2 P_ab + tr P d_ab)/rho d_y P_by; q = half
+    dtq2 = -d(2) + (2 * P + np.trace(P) * np.eye(3)) @ dP / rho
+    dt[7], dt[8] = dtq2[0] / 2, dtq2[1] / 2
+    # d_t rho<C^4> = -d_y rho<C^4 C_y> + 4 rho<C^2 C_b>/rho d_y P_by, alpha2 = rho<C^4>/(15 rho T^2) - 1
+    dtc4 = -d(0)[1] + 8 * q @ dP / rho
+    dtT = (dt[3] + dt[4] + dt[5]) / (3 * rho)
+    dt[9] = dtc4 / (15 * rho * T * T) - 2 * (1 + a2) * dtT / T
+    h = 1e-5
+    grad_g = np.zeros(10)
+    for k in range(10):
+        up, um = u.copy(), u.copy()
+        sc = h * max(1.0, abs(u[k]))
+        up[k] += sc
+        um[k] -= sc
+        grad_g[k] = (_grad_values(up)[0][1] - _grad_values(um)[0][1]) / (2 * sc)
+    # <d(C^4 C_y)/dC_b> = (4 rho<C^2 C_b C_y> + rho<C^4> d_by)/rho
+    dpsi = (4 * _grad_values(u)[2] + _grad_values(u)[3] * np.array([0.0, 1.0, 0.0])) / rho
+    return grad_g @ dt + d(1)[1] - dpsi @ dP
+
+
+def test_kurtosis_flux_equals_the_balance_law_residual(rng):
+    """R14's Y_y (eq. (R10), rho and T gradients kept) is -Res[C^4 C_y]/nu_Y with the
+    residual of eq. (R1) formed independently (Gauss-Hermite moments of (12), the fields'
+    own balance laws, numerical chain rule), on profiles with every field varying; the
+    analysis kernel without the rho, T gradients agrees at uniform rho and tr P."""
+    for fixed in (False, True):
+        for _ in range(3):
+            U = smooth_profiles(rng, "G14")
+            if fixed:
+                U = _fixed_rho_T(U)
+            y0 = rng.uniform(-1, 1)
+            u = U(y0)
+            du = d6(U, y0)
+            rho, T = u[0], (u[3] + u[4] + u[5]) / (3 * u[0])
+            nu_Y = RG.kurtosis_rate(0.8) * rho * math.sqrt(T)
+            ref = _kurtosis_residual(U, y0)
+            got = -RG.kurtosis_flux(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+            assert got == pytest.approx(ref, rel=1e-6, abs=1e-8 * rho * T**2.5), (got, ref)
+            if fixed:
+                got0 = -RG.kurtosis_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+                assert got0 == pytest.approx(ref, rel=1e-6, abs=1e-8 * rho * T**2.5)
+
+
 def test_elastic_linear_limit_is_r13():
     """About rest (P = p I, q = 0, uniform rho, T): Res_m = 3 theta d_<i sigma_jk> and
     Res_R = 28/5 theta d_<i q_j>; with R13's Maxwell rates nu_m = 3/2 p/mu and
@@ -189,6 +258,49 @@ def test_production_rates_against_monte_carlo(e):
     for psi, h, ref in ((xyz, xyz, km), (c2xy, hR, kR)):
         m1, s1 = _mc_linear_production(psi, h, e)
         assert abs(-m1 - ref) < 5 * s1 + 1e-3 * abs(ref), (e, -m1, ref, s1)
+    # the coupling of R into the stress production (docs/regularised.md eq. (R5), not used
+    # by R14): aleph[C_x C_y] per unit R_xy/T = kappa_PR = -sqrt(pi)(1+e)(3-e)/35
+    xy = lambda c: c[:, 0] * c[:, 1]  # noqa: E731
+    kPR = -SQPI * (1 + e) * (3 - e) / 35
+    m1, s1 = _mc_linear_production(xy, hR, e)
+    assert abs(m1 - kPR) < 5 * s1 + 1e-3 * abs(kPR), (e, m1, kPR, s1)
+
+
+def _mc_linear_production_wide(psi, h, e, n, seed, s2=2.0):
+    """:func:`_mc_linear_production` with the velocities drawn from a Gaussian of variance
+    ``s2`` and reweighted to the unit Maxwellians (importance sampling for high-degree
+    integrands, whose tails a unit-Gaussian sample sees too rarely)."""
+    rng = np.random.default_rng(seed)
+    sd = math.sqrt(s2)
+    c1 = sd * rng.normal(size=(n, 3))
+    c2 = sd * rng.normal(size=(n, 3))
+    w = s2**3 * np.exp(-0.5 * (1 - 1 / s2) * (np.einsum("ni,ni->n", c1, c1)
+                                             + np.einsum("ni,ni->n", c2, c2)))
+    k = rng.normal(size=(n, 3))
+    k /= np.linalg.norm(k, axis=1)[:, None]
+    gk = np.einsum("ni,ni->n", c1 - c2, k)
+    k[gk < 0] *= -1
+    gk = np.abs(gk)
+    b = 0.5 * (1 + e) * gk
+    d = psi(c1 - b[:, None] * k) + psi(c2 + b[:, None] * k) - psi(c1) - psi(c2)
+    x = 2 * math.pi * gk * h(c2) * d * w
+    return x.mean(), x.std() / math.sqrt(n)
+
+
+@pytest.mark.parametrize("e", [1.0, 0.7])
+def test_kurtosis_rate_against_monte_carlo(e):
+    """nu_Y of the kurtosis flux's fifth moment (docs/regularised.md eq. (R5)):
+    Phi_Y = Y_x c_x (c^4 - 14 c^2 + 35)/280 (Y_x = 1), 4 x 10^6 Monte-Carlo collisions
+    drawn from a wider Gaussian (a tenth-degree integrand)."""
+    sq = lambda c: np.einsum("ni,ni->n", c, c)  # noqa: E731
+    c4x = lambda c: sq(c) ** 2 * c[:, 0]  # noqa: E731
+    hY = lambda c: c[:, 0] * (sq(c) ** 2 - 14 * sq(c) + 35) / 280  # noqa: E731
+    parts = [_mc_linear_production_wide(c4x, hY, e, 1_000_000, seed) for seed in range(4)]
+    m1 = np.mean([p[0] for p in parts])
+    s1 = math.sqrt(sum(p[1] ** 2 for p in parts)) / len(parts)
+    kY = RG.kurtosis_rate(e)
+    assert s1 < 0.02 * kY, (s1, kY)
+    assert abs(-m1 - kY) < 4 * s1, (e, -m1, kY, s1)
 
 
 def test_elastic_rates():
@@ -210,40 +322,70 @@ def test_corrections_vanish_in_homogeneous_states(rng):
         assert np.all(out == 0.0)
 
 
-def test_hydrodynamic_gradients_are_dropped(rng):
-    """The kernel does not see d rho, d T (at fixed Pi), d u_x, d u_y (eq. (R3))."""
+def test_hydrodynamic_gradients_are_dropped_in_m_only(rng):
+    """eq. (R3): m does not see d rho, d T (at fixed Pi); no output sees d u_x, d u_y; the
+    first version (gradients of Pi, q, alpha2 only) sees d rho, d T nowhere."""
     for _ in range(5):
         u = smooth_profiles(rng, "G14")(rng.uniform(-1, 1))
         du = rng.normal(size=10)
         ref, _, _ = _kernel(u, du)
+        ref0 = np.empty(6)
+        RG.regularised_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0, ref0)
         dv = du.copy()
-        dv[0:3] += rng.normal(size=3)       # d rho, d u_x, d u_y
-        dv[3:6] += rng.normal()             # d tr P at fixed d Pi
+        dv[1:3] += rng.normal(size=2)       # d u_x, d u_y
         got, _, _ = _kernel(u, dv)
         assert np.allclose(got, ref, rtol=1e-12, atol=1e-14)
+        dv[0] += rng.normal()               # d rho
+        dv[3:6] += rng.normal()             # d tr P at fixed d Pi
+        got, _, _ = _kernel(u, dv)
+        assert np.allclose(got[:4], ref[:4], rtol=1e-12, atol=1e-14)
+        assert not np.allclose(got[4:], ref[4:], rtol=1e-6)
+        got0 = np.empty(6)
+        RG.regularised_flux_nonequilibrium(u, dv, 0.8, 1.0, 1.0, 1.0, got0)
+        assert np.allclose(got0, ref0, rtol=1e-12, atol=1e-14)
 
 
 def test_full_residual_keeps_the_density_gradient(rng):
-    """The analysis kernel with the rho and T gradients (docs/regularised.md §4) equals the
-    tensor forms on profiles with every field varying."""
+    """On profiles with every field varying, against the tensor forms: the analysis kernel
+    with the rho and T gradients (docs/regularised.md §4) in all six moments, and R14's
+    kernel in R (eq. (R8) with its rho, T gradients); R14's m is the tensor form at
+    fixed rho and T."""
     for _ in range(3):
         U = smooth_profiles(rng, "G14")
         y0 = rng.uniform(-1, 1)
         u = U(y0)
         out = np.empty(6)
         RG.regularised_flux_full(u, d6(U, y0), 0.8, 1.0, 1.0, 1.0, out)
-        _, nu_m, nu_R = _kernel(u, np.zeros(10))
+        r14, nu_m, nu_R = _kernel(u, d6(U, y0))
         res_m, res_w = _reference_residuals(U, y0)
         ref = np.array([res_m[1, 0, 0], res_m[1, 1, 1], res_m[1, 2, 2], res_m[1, 0, 1],
                         res_w[0, 1], res_w[1, 1]])
-        got = -out * np.array([nu_m] * 4 + [nu_R] * 2)
-        assert np.allclose(got, ref, rtol=1e-7, atol=1e-9), (got, ref)
+        scale = np.array([nu_m] * 4 + [nu_R] * 2)
+        assert np.allclose(-out * scale, ref, rtol=1e-7, atol=1e-9), (-out * scale, ref)
+        assert np.allclose(-r14[4:] * nu_R, ref[4:], rtol=1e-7, atol=1e-9)
+        assert not np.allclose(-r14[:4] * nu_m, ref[:4], rtol=1e-4)
+
+
+def test_linearisation_about_homogeneous_states_is_the_first_versions(rng):
+    """The rho, T gradient terms of R are products with q (eq. (R8)): at any state with
+    q = 0 (every homogeneous state) R14's kernel, linear in the gradients, equals the
+    first version's for every gradient, so the dispersion about uniform shear (§4) is
+    unchanged."""
+    for _ in range(5):
+        u = smooth_profiles(rng, "G14")(rng.uniform(-1, 1))
+        u[7:9] = 0.0
+        du = rng.normal(size=10)
+        a, _, _ = _kernel(u, du)
+        b = np.empty(6)
+        RG.regularised_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0, b)
+        assert np.allclose(a, b, rtol=1e-13, atol=1e-15)
 
 
 def test_closed_forms_of_docs(rng):
-    """docs/regularised.md eqs. (R7), (R8): with d rho = d T = 0,
-    Res_m = 3 [theta d_<i Pi_jk> - Pi_<ij d_l Pi_k>l / rho] and
-    Res_w = 28/5 [theta d_<i q_j> - q_<i d_l Pi_j>l / rho] - 14/(3 rho) Pi_ij d_k q_k."""
+    """docs/regularised.md eqs. (R7), (R8), any gradients:
+    Res_m = 3 [theta d_<i Pi_jk> - Pi_<ij d_l Pi_k>l / rho] (d rho, d T dropped) and
+    Res_w = 28/5 [theta d_<i q_j> + q_<i d_j> theta - theta q_<i d_j> ln rho
+    - q_<i d_l Pi_j>l / rho] - 14/(3 rho) Pi_ij d_k q_k."""
     for _ in range(4):
         u = smooth_profiles(rng, "G14")(rng.uniform(-1, 1))
         du = rng.normal(size=10)
@@ -256,8 +398,32 @@ def test_closed_forms_of_docs(rng):
         divPi = dPi[:, 1]
         R7 = 3 * (T * _st3(np.einsum("i,jk->ijk", ey, dPi))
                   - _st3(np.einsum("ij,k->ijk", Pi, divPi)) / rho)
-        R8 = (28 / 5 * (T * _st2(np.outer(ey, dq)) - _st2(np.outer(q, divPi)) / rho)
+        dT = (dtr - T * du[0]) / rho       # d theta from d rho and d tr P / 3
+        R8 = (28 / 5 * (T * _st2(np.outer(ey, dq)) - _st2(np.outer(q, divPi)) / rho
+                        + (dT - T * du[0] / rho) * _st2(np.outer(q, ey)))
               - 14 / (3 * rho) * Pi * dq[1])
         ref = np.array([R7[1, 0, 0], R7[1, 1, 1], R7[1, 2, 2], R7[1, 0, 1], R8[0, 1], R8[1, 1]])
         got = -out * np.array([nu_m] * 4 + [nu_R] * 2)
         assert np.allclose(got, ref, rtol=1e-12, atol=1e-13 * np.max(np.abs(ref)))
+
+
+def test_kurtosis_flux_closed_form_of_docs(rng):
+    """docs/regularised.md eq. (R10), any gradients (1-D, grad u dropped):
+    Res[C^4 C_y] = 35 p theta^2 d alpha2 - 35 theta^2 alpha2 d Pi_yy - (56/3) q_y d q_y / rho
+    + 28 theta (Pi_yy + 5 p alpha2) d theta; no density gradient; the analysis kernel
+    without the rho, T gradients drops the last term."""
+    for _ in range(4):
+        u = smooth_profiles(rng, "G14")(rng.uniform(-1, 1))
+        du = rng.normal(size=10)
+        rho, T, P, Pi, q, a2 = _state(u)
+        p = rho * T
+        dp = (du[3] + du[4] + du[5]) / 3
+        dT = (dp - T * du[0]) / rho
+        dPiyy = du[4] - dp
+        base = (35 * p * T * T * du[9] - 35 * T * T * a2 * dPiyy - 56 / 3 * q[1] * du[8] / rho)
+        full = base + 28 * T * (Pi[1, 1] + 5 * p * a2) * dT
+        nu_Y = RG.kurtosis_rate(0.8) * rho * math.sqrt(T)
+        got = -RG.kurtosis_flux(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+        got0 = -RG.kurtosis_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+        assert got == pytest.approx(full, rel=1e-12, abs=1e-13 * abs(base))
+        assert got0 == pytest.approx(base, rel=1e-12, abs=1e-13 * abs(base))
