@@ -241,6 +241,9 @@ def _scaling(case, out: Path, quick: bool) -> None:
             except NotGridConvergedError:
                 print(f"  steady {level} N={N:5d}: refused (not grid-converged)", flush=True)
                 break
+            except GranhydroError as exc:   # e.g. Newton fails on the finest grid
+                print(f"  steady {level} N={N:5d}: failed ({str(exc)[:90]})", flush=True)
+                break
             rows.append({"solver": f"steady {level}", "N": N, "wall_s": best})
             print(f"  steady {level} N={N:5d}: {best:.3f} s", flush=True)
     for N in (25, 50, 90):
@@ -279,9 +282,14 @@ def main(argv=None) -> None:
                     help="take the DSMC rows of the existing couette_accuracy_cost.csv "
                          "instead of running the DSMC again (moment levels only)")
     ap.add_argument("--no-scaling", action="store_true", help="skip the cost-scaling figure")
+    ap.add_argument("--only-scaling", action="store_true",
+                    help="only the cost-scaling figure (cost_scaling.{csv,png})")
     a = ap.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
+    if a.only_scaling:
+        _scaling(load_case(ROOT / "cases" / CASES["suspension"][0]), out, a.quick)
+        return
     old_dsmc = _old_dsmc_rows(out / "couette_accuracy_cost.csv") if a.reuse_dsmc else {}
     all_rows = []
     summary = {}

@@ -28,6 +28,7 @@ import numpy as np  # noqa: E402
 from granhydro import inspection, units
 from granhydro.case import load_case
 from granhydro.couette.drivers import steady_state
+from granhydro.couette.refinement import NotGridConvergedError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -94,7 +95,11 @@ def main() -> None:
             for N in Ns:
                 m = dataclasses.replace(case.model, level=level, N=N)
                 t0 = time.time()
-                r = steady_state(m, T_star=case.T_star)
+                try:
+                    r = steady_state(m, T_star=case.T_star)
+                except NotGridConvergedError as exc:   # G14 at N = 800: stability.md §6
+                    print(f"  {level} N = {N}: refused ({str(exc).split(':')[0]})")
+                    continue
                 wall = time.time() - t0
                 U = r.state
                 cc = centre_of(U, m.fields, m.H)
