@@ -94,6 +94,7 @@ def steady_pipeline(quick: bool) -> None:
     print(f"  one Newton step at N={m.N}: Jacobian {tj * 1e3:.1f} ms (5 colours x {len(m.fields)} "
           f"fields x 2 evaluations), bordered banded solve {ts * 1e3:.1f} ms")
     from granhydro.couette.refinement import NotGridConvergedError
+    from granhydro.errors import GranhydroError
 
     # G14's steady solution stops converging from N = 800 on this case (standing waves of the
     # ill-posed system, docs/stability.md §6: refused); the well-posed R14 carries the
@@ -110,6 +111,9 @@ def steady_pipeline(quick: bool) -> None:
                 r = steady_state(mm, T_star=case.T_star)
             except NotGridConvergedError as exc:
                 print(f"    N = {N:5d}: refused ({str(exc).split(':')[0]})", flush=True)
+                break
+            except GranhydroError as exc:   # e.g. R14's Newton at N = 3200
+                print(f"    N = {N:5d}: failed ({str(exc).split(':')[0]})", flush=True)
                 break
             dt = time.perf_counter() - t0
             Ns.append(N)
