@@ -170,7 +170,8 @@ def test_g0_input_and_modes():
         np.testing.assert_array_equal(a.fields[key], b.fields[key])
     assert "g0" not in a.params and c.params["g0"] == "local"
     d = c.diagnostics
-    assert 1.0 < d["esmc_g0_min"] < _cs(0.05) < d["esmc_g0_max"] < _cs(0.5)
+    assert d["esmc_g0_min"] > 1.0 and d["esmc_g0_max"] < _cs(0.5)
+    assert d["esmc_g0_min"] < _cs(0.05) < d["esmc_g0_max"]
     prof = d["esmc_g0_profile"]
     assert len(prof) == 4 and min(prof[0], prof[-1]) > max(prof[1], prof[2])
     # more sampling cells (64) than collision cells (48): the profile is still Carnahan-Starling

@@ -477,6 +477,26 @@ def _add_segment(pc, y0, y1, H, n_cells, periodic, a, k):
 
 
 @numba.njit(cache=True)
+def _window_max(a, m, R, n_fine, periodic, mirror):
+    """Largest ``a`` over the fine cells within ``R`` of ``m`` (periodic images, mirror images
+    beyond a wall, or none there); 0 if there is none."""
+    best = a[m] * 0
+    for d in range(-R, R + 1):
+        mm = m + d
+        if periodic:
+            mm = mm % n_fine
+        elif mirror and mm < 0:
+            mm = -1 - mm
+        elif mirror and mm >= n_fine:
+            mm = 2 * n_fine - 1 - mm
+        elif mm < 0 or mm >= n_fine:
+            continue
+        if a[mm] > best:
+            best = a[mm]
+    return best
+
+
+@numba.njit(cache=True)
 def _esmc_bound(vi0, vi1, vi2, mc, R, n_fine, periodic, shift_le, cnt, wref, rref,
                 mirror=False):
     """Upper bound of ``|c_i - c_j|`` over the partners ``j`` of the fine cells within ``R`` of
@@ -608,40 +628,14 @@ def collide_esmc(y, v, h, pf_fine, sigma, e, H, n_fine, periodic, shift_le, rng,
                                      wref[m, 1], wref[m, 2])
     cmax = np.zeros(n_fine, dtype=np.int64)
     for m in range(n_fine):
-        best = 0
-        for d in range(-R, R + 1):
-            mm = m + d
-            if periodic:
-                mm = mm % n_fine
-            elif mirror and mm < 0:
-                mm = -1 - mm
-            elif mirror and mm >= n_fine:
-                mm = 2 * n_fine - 1 - mm
-            elif mm < 0 or mm >= n_fine:
-                continue
-            if cnt[mm] > best:
-                best = cnt[mm]
-        cmax[m] = best
+        cmax[m] = _window_max(cnt, m, R, n_fine, periodic, mirror)
     local = g0f is not None
     # the midpoint y_i + sigma k_y/2 lies within Rh cells of y_i's cell
     Rh = int(math.floor(0.5 * sigma / dyf)) + 1
     gmax = np.ones(n_fine)
     if local:
         for m in range(n_fine):
-            best_g = 0.0
-            for d in range(-Rh, Rh + 1):
-                mm = m + d
-                if periodic:
-                    mm = mm % n_fine
-                elif mirror and mm < 0:
-                    mm = -1 - mm
-                elif mirror and mm >= n_fine:
-                    mm = 2 * n_fine - 1 - mm
-                elif mm < 0 or mm >= n_fine:
-                    continue
-                if g0f[mm] > best_g:
-                    best_g = g0f[mm]
-            gmax[m] = best_g
+            gmax[m] = _window_max(g0f, m, Rh, n_fine, periodic, mirror)
     beta = 0.5 * (1.0 + e)
     base = 0.5 * pf_fine * sigma * sigma * 4.0 * math.pi
     if g0c != 1.0:
