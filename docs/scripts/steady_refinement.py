@@ -7,7 +7,9 @@ with ``refinement_check = False`` up to N = 3200 (suspension case) and N = 1536 
 walls) for G13, G14 and R14, and prints per grid level: the change from the previous level
 in the channel's central half (:func:`granhydro.couette.refinement.refinement_change`; the
 quantity the refinement check of ``granhydro run`` watches), its ratio to the previous
-change, the centre T* and P_xx, Newton iterations and wall time. Writes
+change, the central half's largest |u_y| over the thermal speed (the check's second signature),
+the centre T* and P_xx, Newton iterations and wall time; also the narrow (H = 5 lambda)
+channels of cases/sweep_knudsen_stokes.toml at St = 7 and 20, up to N = 256. Writes
 docs/data/steady_refinement.csv and docs/figures/steady_refinement.png (u_y and P_xx near
 the centre: u_y vanishes in the continuum, so what it shows is discretisation).
 ``--quick``: the suspension case at G14 and R14 up to N = 800 only.
@@ -36,10 +38,13 @@ from granhydro.errors import GranhydroError  # noqa: E402
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def levels_of(case_name: str, level: str, N: int):
+def levels_of(case_name: str, level: str, N: int, H_lambda: float | None = None,
+              St: float | None = None):
     """Each Newton level's (N, state, iterations, wall time) and the pipeline's summary."""
     case = load_case(ROOT / "cases" / f"{case_name}.toml")
     m = dataclasses.replace(case.model, level=level, N=N)
+    if H_lambda is not None:
+        m = dataclasses.replace(m, H=H_lambda * m.mean_free_path, St=St)
     steady_state(dataclasses.replace(m, N=100), T_star=case.T_star,
                  refinement_check=False)   # compile / load the kernels
     out = []
@@ -70,20 +75,26 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)
-    from granhydro.couette.refinement import refinement_change
+    from granhydro.couette.refinement import refinement_change, transverse_velocity
 
     runs = ([("couette_suspension", "G14", 800), ("couette_suspension", "R14", 800)]
             if args.quick else
             [("couette_suspension", lev, 3200) for lev in ("G13", "G14", "R14")] +
             [("couette_dry_thermal", lev, 1536) for lev in ("G13", "G14", "R14")])
+    # narrow channels of cases/sweep_knudsen_stokes.toml (H = 5 lambda): slow convergence,
+    # not standing waves (u_y shrinks)
+    narrow = [] if args.quick else [("couette_suspension", "G14", 256, 5.0, St)
+                                    for St in (7.0, 20.0)]
     rows = []
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
-    print("case level N dy/lambda change ratio centre_T* centre_P_xx iterations wall_s")
+    print("case level N dy/lambda change ratio u_y centre_T* centre_P_xx iterations wall_s")
     for col, level in enumerate(("G13", "G14", "R14")):
-        for case_name, lev, N in runs:
+        for case_name, lev, N, *narrowed in runs + (narrow if level == "G14" else []):
             if lev != level:
                 continue
-            case, m, out, error = levels_of(case_name, level, N)
+            case, m, out, error = levels_of(case_name, level, N, *narrowed)
+            if narrowed:
+                case_name = f"{case_name}_H{narrowed[0]:g}_St{narrowed[1]:g}"
             prev, last = None, None
             for n, U, it, wall in out:
                 change = ratio = float("nan")
@@ -97,10 +108,11 @@ def main(argv=None) -> int:
                 c = inspection.centre(prof)
                 pxx = U[m.fields.index("P_xx"), n // 2 - 1:n // 2 + 1].mean()
                 dyl = m.H / n / m.mean_free_path
+                uy = transverse_velocity(U, m.fields, m.periodic)
                 rows.append(dict(case=case_name, level=level, N=n, dy_lambda=dyl, change=change,
-                                 ratio=ratio, T_star=c["T_star"], P_xx=pxx, iterations=it,
-                                 wall=wall))
-                print(f"{case_name} {level} {n} {dyl:.4g} {change:.3g} {ratio:.3g} "
+                                 ratio=ratio, u_y=uy, T_star=c["T_star"], P_xx=pxx,
+                                 iterations=it, wall=wall))
+                print(f"{case_name} {level} {n} {dyl:.4g} {change:.3g} {ratio:.3g} {uy:.3g} "
                       f"{c['T_star']:.6g} {pxx:.6g} {it} {wall:.3f}", flush=True)
                 if case_name == "couette_suspension" and n >= 200:
                     for row, f in enumerate(("u_y", "P_xx")):
