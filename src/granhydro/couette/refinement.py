@@ -75,8 +75,8 @@ def diverging(changes: list[float], u_y: list[float] | None = None) -> bool:
     a quantity converging non-monotonically crosses its limit, e.g. the wall slip between
     Maxwell walls).  ``u_y`` (:func:`transverse_velocity` of each level, between walls): its
     last value must also exceed ``GROWTH`` times the one before.  A change that grows while
-    ``u_y`` shrinks is slow, pre-asymptotic convergence (measured on narrow channels,
-    H = 5 lambda, where the steady scheme's grid-scale damping switches on), not the waves.
+    ``u_y`` shrinks is not the waves; it need not be convergence either (the 5 lambda channels
+    of docs/stability.md §6, "What it does not see", are not refused).
     """
     grows = (len(changes) >= 2 and changes[-1] > FLOOR
              and changes[-1] > GROWTH * max(changes[-3:-1]))
