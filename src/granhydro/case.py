@@ -128,6 +128,17 @@ class Case:
 
     overrides: dict = dataclasses.field(default_factory=dict)
 
+    def dsmc_g0(self) -> float | str:
+        """The pair correlation at contact the DSMC runs with (``run_couette`` ``g0``): with
+        ``model.enskog = "esmc"`` the ``model.g0`` number of the file, else ``"local"`` (unset
+        or ``"local"``); the other DSMC modes are dilute: ``model.g0`` (1 unless given).  A
+        method, so that the DSMC driver needs no import of this module (layers)."""
+        m = self.raw.get("model") or {}
+        if m.get("enskog") == "esmc":
+            g0 = m.get("g0")
+            return "local" if g0 is None or g0 == "local" else float(g0)
+        return float(self.model.g0)
+
     def parameters(self) -> dict:
         """What a run file stores of its case: the file, its parsed tables, the overrides
         and the resolved run settings (``--resume`` rebuilds the case from these alone)."""
@@ -245,14 +256,8 @@ def _g0(g0, enskog, phi, method: str = "moments") -> float:
 
 
 def dsmc_g0(case: "Case") -> float | str:
-    """The pair correlation at contact the DSMC runs with (``run_couette`` ``g0``): with
-    ``model.enskog = "esmc"`` the ``model.g0`` number of the file, else ``"local"`` (unset or
-    ``"local"``); the other DSMC modes are dilute: ``model.g0`` (1 unless given)."""
-    m = case.raw.get("model") or {}
-    if m.get("enskog") == "esmc":
-        g0 = m.get("g0")
-        return "local" if g0 is None or g0 == "local" else float(g0)
-    return float(case.model.g0)
+    """The pair correlation at contact the DSMC runs with (:meth:`Case.dsmc_g0`)."""
+    return case.dsmc_g0()
 
 
 def case_from_dict(raw: dict, source: Path | None = None) -> Case:

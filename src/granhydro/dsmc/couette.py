@@ -1113,7 +1113,7 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     "dsmc"``, ``dsmc`` (JSON diagnostics and wall fluxes).  ``model.enskog = true`` runs the
     Enskog-shift collisions (:func:`run_couette` ``enskog``), ``model.enskog = "esmc"`` the
     Enskog simulation Monte Carlo (``enskog="esmc"``, with ``g0`` from
-    :func:`granhydro.case.dsmc_g0`: Carnahan–Starling at the local density unless
+    :meth:`granhydro.case.Case.dsmc_g0`: Carnahan–Starling at the local density unless
     ``model.g0`` gives a number); both add the groups
     ``collisional_stress/<name>`` and ``collisional_stress_errors/<name>`` for the names of
     ``ENSKOG_FIELDS`` (``Pc_ab`` and ``Ptot_ab``; the stored ``P_ab`` fields are kinetic).
@@ -1143,11 +1143,9 @@ def run_case(case, model, out: str | Path, progress: bool = False,
 
     d = dict(case.dsmc or {})
     walls = "periodic" if model.periodic else model.walls
-    from ..case import dsmc_g0
-
     ens = (case.raw.get("model") or {}).get("enskog")
     ens = "esmc" if ens == "esmc" and model.enskog else bool(model.enskog)
-    g0 = dsmc_g0(case) if ens == "esmc" else model.g0
+    g0 = case.dsmc_g0() if ens == "esmc" else model.g0
     if ens != "esmc" and g0 != 1.0:
         raise ParameterError(f"the DSMC is dilute (g0 = 1), also with its Enskog shift; "
                              f"model.g0 = {g0:g}: set model.g0 = 1, leave it out, or use "
