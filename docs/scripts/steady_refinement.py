@@ -8,7 +8,8 @@ walls) for G13, G14 and R14, and prints per grid level: the change from the prev
 in the channel's central half (:func:`granhydro.couette.refinement.refinement_change`; the
 quantity the refinement check of ``granhydro run`` watches), its ratio to the previous
 change, the central half's largest |u_y| over the thermal speed (the check's second signature),
-the centre T* and P_xx, Newton iterations and wall time; also the narrow (H = 5 lambda)
+the centre T* and P_xx, the wall slip ``u_w - u_x(wall)`` (linear extrapolation), Newton
+iterations and wall time; also the narrow (H = 5 lambda)
 channels of cases/sweep_knudsen_stokes.toml at St = 7 and 20, up to N = 256. Writes
 docs/data/steady_refinement.csv and docs/figures/steady_refinement.png (u_y and P_xx near
 the centre: u_y vanishes in the continuum, so what it shows is discretisation).
@@ -87,7 +88,8 @@ def main(argv=None) -> int:
                                     for St in (7.0, 20.0)]
     rows = []
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
-    print("case level N dy/lambda change ratio u_y centre_T* centre_P_xx iterations wall_s")
+    print("case level N dy/lambda change ratio u_y centre_T* centre_P_xx slip iterations "
+          "wall_s")
     for col, level in enumerate(("G13", "G14", "R14")):
         for case_name, lev, N, *narrowed in runs + (narrow if level == "G14" else []):
             if lev != level:
@@ -109,11 +111,13 @@ def main(argv=None) -> int:
                 pxx = U[m.fields.index("P_xx"), n // 2 - 1:n // 2 + 1].mean()
                 dyl = m.H / n / m.mean_free_path
                 uy = transverse_velocity(U, m.fields, m.periodic)
+                # u_w - u_x at the upper wall, u_x extrapolated linearly from the two wall cells
+                slip = m.wall_velocity - (1.5 * U[1, -1] - 0.5 * U[1, -2])
                 rows.append(dict(case=case_name, level=level, N=n, dy_lambda=dyl, change=change,
-                                 ratio=ratio, u_y=uy, T_star=c["T_star"], P_xx=pxx,
+                                 ratio=ratio, u_y=uy, T_star=c["T_star"], P_xx=pxx, slip=slip,
                                  iterations=it, wall=wall))
                 print(f"{case_name} {level} {n} {dyl:.4g} {change:.3g} {ratio:.3g} {uy:.3g} "
-                      f"{c['T_star']:.6g} {pxx:.6g} {it} {wall:.3f}", flush=True)
+                      f"{c['T_star']:.6g} {pxx:.6g} {slip:.6g} {it} {wall:.3f}", flush=True)
                 if case_name == "couette_suspension" and n >= 200:
                     for row, f in enumerate(("u_y", "P_xx")):
                         axes[row, col].plot(y / m.mean_free_path, U[m.fields.index(f)],
