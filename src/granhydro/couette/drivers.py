@@ -359,10 +359,14 @@ def _steady_failure(model: CouetteModel, m: CouetteModel, N: int, Nc: int, seq: 
     dy = m.dy / m.mean_free_path
     if seq:  # a coarser grid converged: the fine grid is the problem
         last = seq[-1]["N"]
+        why = (f"On grids this fine the discrete {model.level}/{model.sources} equations carry "
+               f"the grid-scale oscillations of the ill-posed system ({doc('couette.md')})"
+               if not (model.spec.hyperbolic_in_shear
+                       or model.spec.options.get("regularised", False)) else
+               f"Newton did not reach the {model.level} solution of this grid from the "
+               f"interpolated N = {last} one")
         return (f"steady solver failed at N = {N} (dy = {dy:.3g} lambda) after converging at "
-                f"N = {last}: {exc}. On grids this fine the discrete {model.level}/"
-                f"{model.sources} equations carry the grid-scale oscillations of the ill-posed "
-                f"system ({doc('couette.md')}); use N <= {last}"
+                f"N = {last}: {exc}. {why}; use N <= {last}"
                 + (" or G14" if model.level == "G13" else ""))
     if not rel.residual < relax_tolerance:
         return (f"no steady state: the coarse relaxation (N = {Nc}, IMEX) did not settle by "
