@@ -31,7 +31,6 @@ from granhydro.case import load_case
 from granhydro.couette.drivers import steady_state
 from granhydro.couette.model import CouetteModel
 from granhydro.couette.stability import dispersion as D
-from granhydro.couette.stability.dispersion import _regularisation
 from granhydro.couette.stability.speeds import transport_jacobian
 from granhydro.levels import _regularised_generated as RG
 
@@ -46,18 +45,7 @@ VARIANTS = {"R14": (RG.regularised_flux, RG.kurtosis_flux),
 
 def diffusion(u, e, variant, g0=1.0):
     """``B N(u)`` of eq. (R9) for a variant of :data:`VARIANTS` (reduced units)."""
-    kernel, ykernel = VARIANTS[variant]
-    B, _, _ = _regularisation("R14", u, e, g0)
-    nf = len(u)
-    N = np.zeros((7, nf))
-    out = np.empty(6)
-    for j in range(nf):
-        du = np.zeros(nf)
-        du[j] = 1.0
-        kernel(u, du, e, 1.0, 1.0, g0, out)
-        N[:6, j] = out
-        if ykernel is not None:
-            N[6, j] = ykernel(u, du, e, 1.0, 1.0, g0)
+    B, _, N = D._regularisation("R14", u, e, g0, kernels=VARIANTS[variant])
     return B @ N
 
 
@@ -78,18 +66,8 @@ def worst_growth(U, m, variant):
 
 
 def source_jacobian(u, e, St):
-    """``dG/dU`` at the state ``u`` under uniform shear (reduced units), by complex step as in
-    :func:`granhydro.couette.stability.dispersion._linear_operator`."""
-    nf = len(u)
-    uy = np.zeros(nf)
-    uy[1] = units.GAMMA_DOT_REDUCED
-    J = np.empty((nf, nf))
-    for j in range(nf):
-        h = 1e-20 * max(1.0, abs(u[j]), abs(u[4]) if j >= 3 else 0.0)
-        up = u.astype(complex)
-        up[j] += 1j * h
-        J[:, j] = D._G("R14", up, uy, 0.0, units.GAMMA_DOT_REDUCED / St, e, True, 1.0).imag / h
-    return J
+    """``dG/dU`` at the state ``u`` under uniform shear (reduced units)."""
+    return D.source_jacobian("R14", u, 0.0, units.GAMMA_DOT_REDUCED / St, e, True, 1.0)
 
 
 def with_heat_flux(e=0.9, St=10.0, fluxes=((0.0, 0.0), (0.02, 0.0), (0.1, 0.0), (0.0, 0.1),

@@ -142,30 +142,13 @@ def test_growth_with_a_heat_flux_is_bounded_for_r14_not_for_its_first_version(ax
     u = D.uniform_shear_primitive("R14", "second", e, St, 0.01, 1.0, 0.0)
     rho, T = u[0], (u[3] + u[4] + u[5]) / (3 * u[0])
     u[7], u[8] = ax * rho * T**1.5, ay * rho * T**1.5
-    nf = len(u)
-    uy = np.zeros(nf)
-    uy[1] = units.GAMMA_DOT_REDUCED
-    J = np.empty((nf, nf))
-    for j in range(nf):
-        h = 1e-20 * max(1.0, abs(u[j]), abs(u[4]) if j >= 3 else 0.0)
-        up = u.astype(complex)
-        up[j] += 1j * h
-        J[:, j] = D._G("R14", up, uy, 0.0, units.GAMMA_DOT_REDUCED / St, e, True, 1.0).imag / h
+    J = D.source_jacobian("R14", u, 0.0, units.GAMMA_DOT_REDUCED / St, e, True, 1.0)
     A = transport_jacobian("R14", u)
-    B, _, _ = D._regularisation("R14", u, e, 1.0)
     k = np.array([1e3, 1e5]) / m.mean_free_path
     growth = {}
-    for name, kernel, ykernel in (("R14", RG.regularised_flux, RG.kurtosis_flux),
-                                  ("first", RG.regularised_flux_nonequilibrium, None)):
-        N = np.zeros((7, nf))
-        out = np.empty(6)
-        for j in range(nf):
-            du = np.zeros(nf)
-            du[j] = 1.0
-            kernel(u, du, e, 1.0, 1.0, 1.0, out)
-            N[:6, j] = out
-            if ykernel is not None:
-                N[6, j] = ykernel(u, du, e, 1.0, 1.0, 1.0)
+    for name, kernels in (("R14", (RG.regularised_flux, RG.kurtosis_flux)),
+                          ("first", (RG.regularised_flux_nonequilibrium, None))):
+        B, _, N = D._regularisation("R14", u, e, 1.0, kernels=kernels)
         growth[name] = [np.linalg.eigvals(J - 1j * kk * A - kk * kk * (B @ N)).real.max()
                         / m.gamma_dot for kk in k]
     r, f = growth["R14"], growth["first"]

@@ -9,7 +9,7 @@ interpolation errors at the midpoints of the edges along e and along 1/St.
 from math import nan
 
 #: per level: table.table_key of the kernels and analysis the entries came from
-KEYS = {'A14': '69c35115512b8eca', 'G13': '2f46a8dc4bc7b149', 'G14': '44112d16818c63d0', 'R14': '1462e1d613f7f9fe'}
+KEYS = {'A14': 'd753ef00737cbf8b', 'G13': '14259351b1541c62', 'G14': '677881c3e1628525', 'R14': '10669061ab720a2a'}
 TABLE = {
     ('G13', 'linear', 'none'): (
       (

@@ -129,27 +129,7 @@ def _linear_operator(level, sources, e, St, phi, g0, y=0.0):
     gamma = units.GAMMA_DOT_REDUCED
     inv_tau = 0.0 if math.isinf(St) else gamma / St
     U0 = uniform_shear_primitive(level, sources, e, St, phi, g0, y)
-    nf = len(U0)
-    uy = np.zeros(nf)
-    uy[1] = gamma
-    second = sources == "second"
-    J0 = np.empty((nf, nf))
-    if _complex_steppable(level):
-        for j in range(nf):
-            h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if 3 <= j else 0.0)
-            up = U0.astype(complex)
-            up[j] += 1j * h
-            J0[:, j] = _G(level, up, uy, gamma * y, inv_tau, e, second, g0).imag / h
-    else:  # compiled productions (A-levels' sphere rule): central differences
-        rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3 * U0[0])
-        dims = [field_info(f).dimension for f in get_level(level).fields]
-        for j in range(nf):
-            h = 1e-6 * (rho ** dims[j][0] * T ** (0.5 * dims[j][1]) if j != 1 else math.sqrt(T))
-            up, um = U0.copy(), U0.copy()
-            up[j] += h
-            um[j] -= h
-            J0[:, j] = (_G_real(level, up, uy, gamma * y, inv_tau, e, second, g0)
-                        - _G_real(level, um, uy, gamma * y, inv_tau, e, second, g0)).real / (2 * h)
+    J0 = source_jacobian(level, U0, gamma * y, inv_tau, e, sources == "second", g0)
     A0 = transport_jacobian(level, U0)
     if _regularised(level):
         # R14 (docs/regularised.md eq. (R9)): L(k) = J0 - i k A0 - k^2 B N
@@ -160,13 +140,42 @@ def _linear_operator(level, sources, e, St, phi, g0, y=0.0):
     return J0, A0, U0, K2
 
 
+def source_jacobian(level: str, U0, v_x: float, inv_tau: float, e: float, second: bool,
+                    g0: float) -> np.ndarray:
+    """``dG/dU`` of the local rates under uniform shear at the state ``U0`` (reduced units;
+    gas velocity ``v_x`` at the base point): complex step, or central differences for
+    levels whose productions are compiled (A-levels' sphere rule)."""
+    gamma = units.GAMMA_DOT_REDUCED
+    nf = len(U0)
+    uy = np.zeros(nf)
+    uy[1] = gamma
+    J0 = np.empty((nf, nf))
+    if _complex_steppable(level):
+        for j in range(nf):
+            h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if 3 <= j else 0.0)
+            up = U0.astype(complex)
+            up[j] += 1j * h
+            J0[:, j] = _G(level, up, uy, v_x, inv_tau, e, second, g0).imag / h
+    else:  # compiled productions (A-levels' sphere rule): central differences
+        rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3 * U0[0])
+        dims = [field_info(f).dimension for f in get_level(level).fields]
+        for j in range(nf):
+            h = 1e-6 * (rho ** dims[j][0] * T ** (0.5 * dims[j][1]) if j != 1 else math.sqrt(T))
+            up, um = U0.copy(), U0.copy()
+            up[j] += h
+            um[j] -= h
+            J0[:, j] = (_G_real(level, up, uy, v_x, inv_tau, e, second, g0)
+                        - _G_real(level, um, uy, v_x, inv_tau, e, second, g0)).real / (2 * h)
+    return J0
+
+
 def _regularised(level: str) -> bool:
     from ...levels._regularised_generated import REGULARISED
 
     return bool(REGULARISED[get_level(level).code])
 
 
-def _regularisation(level: str, U0, e: float, g0: float):
+def _regularisation(level: str, U0, e: float, g0: float, kernels=None):
     """``(B, C_x, N)`` of R14's extra rates linearised about uniform shear (eq. (R9)).
 
     The regularised moments ``Phi = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy, Y_y)`` are
@@ -175,19 +184,22 @@ def _regularisation(level: str, U0, e: float, g0: float):
     coefficients of ``d_y u_x`` of the product terms ``-m_yab d_y u_b`` (q rows) and ``-4 R_yb d_y u_b/(15 rho
     T^2)`` (alpha2 row) of the exact balance laws, which R14 leaves out (with them the
     linearisation would add ``i k gamma C_x N``; docs/regularised.md §4 shows that this
-    variant is ill-posed again).
+    variant is ill-posed again).  ``kernels``: ``(flux, kurtosis flux or None)`` of another
+    variant of the level (default R14's generated ``regularised_flux``, ``kurtosis_flux``).
     """
     from ...levels._regularised_generated import kurtosis_flux, regularised_flux
 
+    flux, kflux = (regularised_flux, kurtosis_flux) if kernels is None else kernels
     nf = len(U0)
     N = np.zeros((7, nf))
     out = np.empty(6)
     for j in range(nf):
         du = np.zeros(nf)
         du[j] = 1.0
-        regularised_flux(U0, du, e, 1.0, 1.0, g0, out)
+        flux(U0, du, e, 1.0, 1.0, g0, out)
         N[:6, j] = out
-        N[6, j] = kurtosis_flux(U0, du, e, 1.0, 1.0, g0)
+        if kflux is not None:
+            N[6, j] = kflux(U0, du, e, 1.0, 1.0, g0)
     rho, T = U0[0], (U0[3] + U0[4] + U0[5]) / (3.0 * U0[0])
     B = np.zeros((nf, 7))
     for c in range(4):
