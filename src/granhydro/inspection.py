@@ -102,16 +102,9 @@ def stored_grid_convergence(attrs: dict) -> dict | None:
             "u_y": last.get("u_y")}
 
 
-def plot_profiles(run: RunResult, path) -> None:
-    """PNG of T*, u_x, P_xy, N1, N2, rho, q_x, q_y, alpha2 against y.
-
-    Drawn on a bare :class:`matplotlib.figure.Figure` with the Agg canvas and fixed margins:
-    importing ``pyplot`` and the tight-layout pass cost about 0.8 s, more than the solve of
-    the main case (docs/performance.md).
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
+def profile_panels(run: RunResult) -> tuple[np.ndarray, list[tuple[str, np.ndarray]], str]:
+    """``y``, the nine panels (T*, u_x, P_xy, N1, N2, rho, q_x, q_y, alpha2) and the title of
+    the profile figure of a run at its last stored time."""
     prof = profiles(run)
     n = prof["y"].size
     loc = [local_rheology(prof, i) for i in range(n)]
@@ -119,21 +112,27 @@ def plot_profiles(run: RunResult, path) -> None:
               ("N1", np.array([v["N1"] for v in loc])), ("N2", np.array([v["N2"] for v in loc])),
               ("rho", prof["rho"]), ("q_x", prof["q_x"]), ("q_y", prof["q_y"]),
               ("alpha2", prof["alpha2"])]
-    fig = Figure(figsize=(11, 8))
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(3, 3, sharex=True)
-    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.07, top=0.91, wspace=0.28, hspace=0.25)
-    for ax, (name, val) in zip(axes.flat, panels):
-        ax.plot(prof["y"], val, "-")
-        ax.set_title(name)
-        ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("y / sigma")
     m = run.parameters.get("model", {})
-    fig.suptitle(f"{m.get('level')} {m.get('sources')} e={m.get('e')} St={m.get('St')} "
-                 f"phi={m.get('phi')} {m.get('geometry')} walls={m.get('walls')}  "
-                 f"t={run.t[-1]:.4g}")
-    fig.savefig(path, dpi=90)
+    title = (f"{m.get('level')} {m.get('sources')} e={m.get('e')} St={m.get('St')} "
+             f"phi={m.get('phi')} {m.get('geometry')} walls={m.get('walls')}  "
+             f"t={run.t[-1]:.4g}")
+    return prof["y"], panels, title
+
+
+def plot_profiles(run: RunResult, path, figure=None) -> None:
+    """PNG of T*, u_x, P_xy, N1, N2, rho, q_x, q_y, alpha2 against y.
+
+    ``figure`` is a started :class:`~granhydro.profile_figure.BackgroundFigure` (the figure
+    is then drawn by its child process, which imported matplotlib during the run), or None
+    to draw in this process (:func:`~granhydro.profile_figure.draw_profiles`).
+    """
+    from .profile_figure import draw_profiles
+
+    y, panels, title = profile_panels(run)
+    if figure is None:
+        draw_profiles(y, panels, title, path)
+    else:
+        figure.draw(y, panels, title, path)
 
 
 def stored_model_error(attrs: dict) -> dict | None:

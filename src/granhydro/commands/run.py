@@ -55,12 +55,31 @@ def progress_mode(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
+    from .. import lazy_scipy
+    from ..scenes import scene_of_case_file
+
+    lazy_scipy.defer()   # py-pde's unused scipy imports: ~0.35 s of a time-marching start
+
+    progress = progress_mode(args)
+    figure = None
+    if not args.no_plot and args.resume is None and args.case is not None \
+            and scene_of_case_file(args.case) == "sheared":
+        from ..profile_figure import BackgroundFigure
+
+        figure = BackgroundFigure()   # imports matplotlib in a child while this solves
+    try:
+        return _run_sheared(args, progress, figure)
+    finally:
+        if figure is not None:
+            figure.cancel()
+
+
+def _run_sheared(args: argparse.Namespace, progress, figure) -> int:
     from ..case import load_case
     from ..inspection import centre, plot_profiles, profiles
     from ..results import RunFileError, RunInterrupted, load_run, part_path
-    from ..scenes import resume_run, run_case
+    from ..scenes import resume_run, run_case, scene_of_case_file
 
-    progress = progress_mode(args)
     if args.resume is not None:
         if args.case is not None:
             raise CaseFileError(f"give a case file or --resume RUN.h5, not both: a resumed run "
@@ -78,8 +97,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         if args.case is None:
             raise CaseFileError("give a case file (or --resume RUN.h5)")
-        from ..scenes import scene_of_case_file
-
         scene = scene_of_case_file(args.case)
         if scene != "sheared":
             return _run_scene(scene, args, progress)
@@ -102,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     res = load_run(out)
     if not args.no_plot:
         try:
-            plot_profiles(res, out.with_suffix(".png"))
+            plot_profiles(res, out.with_suffix(".png"), figure)
         except OSError as exc:
             print(f"granhydro run: warning: no profile plot ({exc.strerror or exc})",
                   file=sys.stderr)

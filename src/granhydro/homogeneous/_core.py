@@ -40,6 +40,9 @@ from ..levels._generated import HOMOGENEOUS_ALPHA2, NHOMOGENEOUS, homogeneous_ra
 from ..levels.tags import level_code
 
 _TOL = 1e-13
+#: max|R| below which the fixed-s Newton of :func:`_solve_fixed_s` keeps its Jacobian's
+#: pi/alpha2 columns (modified Newton, see :func:`_newton`)
+_CHORD_BELOW = 1e-4
 #: central-difference step of the pi and alpha2 Jacobian columns
 _H = 1e-4
 
@@ -217,7 +220,7 @@ def _forward_columns(level, v, e, second, R, work, J):
 
 
 @njit(cache=True, error_model="numpy")
-def _newton(v, fixed_eps, level, e, second, maxit, accurate_slope=True):
+def _newton(v, fixed_eps, level, e, second, maxit, accurate_slope=True, chord_below=0.0):
     """Newton with backtracking on max|R|, in place on v.
 
     ``fixed_eps=False``: unknowns (eps, pi_xx, pi_xy, pi_yy, alpha2) at given s;
@@ -233,6 +236,13 @@ def _newton(v, fixed_eps, level, e, second, maxit, accurate_slope=True):
     ``ds/deps`` of the converged state comes from the central-difference Jacobian of
     :func:`_jacobian` if ``accurate_slope`` (the fold's root finding needs it), else from
     the last iteration's columns (its sign decides the branch of :func:`_solve_fixed_s`).
+
+    ``chord_below > 0`` (at given s only): once max|R| is below it, the pi/alpha2 columns of
+    the last full Jacobian are kept (modified Newton; the exact eps column is refreshed
+    every step), so a step costs one kernel call instead of five.  From max|R| ~ 1e-4 the
+    kept columns are ~1e-3 off and each step gains about three digits, so the 1e-13
+    tolerance is reached with 3-4 one-call steps where Newton needed 1-2 five-call ones.  A
+    chord step that does not descend rebuilds the full Jacobian.
     """
     work = _workspace()
     y, prod, dy = work[0], work[1], work[2]
@@ -261,11 +271,13 @@ def _newton(v, fixed_eps, level, e, second, maxit, accurate_slope=True):
         # Jacobian columns: eps (exact), s (exact, drag only), pi/alpha2 (forward)
         for i in range(5):
             J[i, 0] = C[i]
-        if fixed_eps:
-            _rate(level, v[1], v[2], v[3], v[4], e, second, 0.0, 1.0, 0.0, y, prod, Dg)
-            for i in range(5):
-                J[i, 5] = Dg[i]
-        _forward_columns(level, v, e, second, R, work, J)
+        chord = have_J and not fixed_eps and rn < chord_below
+        if not chord:
+            if fixed_eps:
+                _rate(level, v[1], v[2], v[3], v[4], e, second, 0.0, 1.0, 0.0, y, prod, Dg)
+                for i in range(5):
+                    J[i, 5] = Dg[i]
+            _forward_columns(level, v, e, second, R, work, J)
         have_J = True
         for i in range(5):
             A[i, 0] = J[i, c0]
@@ -289,6 +301,9 @@ def _newton(v, fixed_eps, level, e, second, maxit, accurate_slope=True):
                     break
             lam *= 0.5
         if not ok:
+            if chord:           # the kept columns are too far off: rebuild them
+                chord_below = 0.0
+                continue
             return 2, it, rn, 0.0
         v[:] = vt
         R[:] = Rt
@@ -360,7 +375,7 @@ def _solve_fixed_s(s, level, e, second, v):
     """Closed-form guess + Newton at given s = 2/St; returns (status, iterations, max|R|,
     ds/deps), the slope from the last iteration's Jacobian (enough for its sign)."""
     _closed_form_guess(s, e, v)
-    return _newton(v, False, level, e, second, 60, False)
+    return _newton(v, False, level, e, second, 60, False, _CHORD_BELOW)
 
 
 def _eps_solve(eps: float, v: np.ndarray, level: tuple, e: float, second: bool) -> float:

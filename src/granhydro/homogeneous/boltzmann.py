@@ -21,8 +21,8 @@ from .. import units
 from ..errors import NoSteadyStateError, ParameterError, check_range
 from ._core import _eps_solve, _newton, _residual, _solve_fixed_s, _workspace
 from .fold import _critical
-from .params import (ALPHA2_MIN, BRANCHES, check_e, check_heating, check_phi, check_St,
-                     level_tag)
+from .params import (ALPHA2_MIN, BRANCHES, DILUTE_WARNING_PHI, check_e, check_heating,
+                     check_phi, check_St, level_tag)
 
 _GAMMA = units.GAMMA_DOT_REDUCED
 
@@ -203,7 +203,9 @@ def _shear_point(s, level, e, second, phi, g0, out):
     pzz = -pxx - pyy
     phys = (eps > 0 and 1 + pzz > 0 and 1 + pxx > 0
             and (1 + pxx) * (1 + pyy) - pxy * pxy > 0 and a > ALPHA2_MIN)
-    out[0] = 1.0 if (status == 0 and dsde < 0 and phys) else 0.0
+    # ignited: s(eps) falls; the slope comes from Jacobian columns a chord step may have
+    # kept (~1e-3 off), so a state this close to the fold goes to the robust path
+    out[0] = 1.0 if (status == 0 and dsde * eps < -1e-2 * s and dsde < 0 and phys) else 0.0
     if out[0] == 0.0:     # the robust path takes over (and eps may be 0 here)
         out[1:] = np.nan
         return
@@ -284,6 +286,49 @@ def steady_shear_boltzmann(e: float, St: float, phi: float, *, model: str = "G14
     return _boltzmann_state(check_e(e), check_St(St), phi, model, sources, g0, branch)
 
 
+#: (model, sources) -> (level tag, second) of the pairs validated once by
+#: :func:`_boltzmann_state`: the pairs :func:`fast_ignited` may take
+_FAST_TAGS: dict[tuple[str, str], tuple[tuple, bool]] = {}
+
+
+def _ignited(e: float, St: float, phi: float, model: str, sources: str, level: tuple,
+             second: bool, g0: float) -> ShearState | None:
+    """The compiled ignited-branch point (:func:`_shear_point`) as a :class:`ShearState`, or
+    None when the robust path must take over."""
+    out = np.empty(19)
+    _shear_point(2.0 / St, level, e, second, phi, g0, out)
+    if out[0] != 1.0:
+        return None
+    ok, it, rn, T_star, mu, N1, N2, a, gnu, eps = out[:10].tolist()
+    st = object.__new__(ShearState)    # frozen dataclass: fill without __setattr__
+    st.__dict__.update(e=e, St=St, phi=phi, model=model, sources=sources,
+                       branch="ignited", T_star=T_star, mu_star=mu, N1=N1, N2=N2,
+                       alpha2=a, P_star=out[10:].reshape(3, 3),
+                       gamma_dot_over_nu0=gnu, eps=eps, residual=rn,
+                       iterations=int(it), g0=g0)
+    return st
+
+
+def fast_ignited(e, St, phi, model, sources) -> ShearState | None:
+    """The ignited state of :func:`steady_shear` for the common call, without its separate
+    range checks, or None (then the full path validates and solves).
+
+    Taken only when the checks cannot fail and change nothing: ``e``, ``St``, ``phi`` exact
+    Python floats with ``0 < e < 1`` (so no unbalanced heating), ``St > 0`` and
+    ``0 < phi <= DILUTE_WARNING_PHI`` (no warning; NaN fails every comparison), and a
+    (model, sources) pair the full path has validated before.  ~1 us of the ~11 us of a
+    point (benchmarks/bench_homogeneous.py).
+    """
+    if not (type(e) is float and type(St) is float and type(phi) is float
+            and 0.0 < e < 1.0 and St > 0.0 and 0.0 < phi <= DILUTE_WARNING_PHI):
+        return None
+    try:
+        level, second = _FAST_TAGS[(model, sources)]
+    except (KeyError, TypeError):
+        return None
+    return _ignited(e, St, phi, model, sources, level, second, 1.0)
+
+
 def _boltzmann_state(e: float, St: float, phi: float, model: str, sources: str,
                      g0: float | None, branch: str) -> ShearState:
     """:func:`steady_shear_boltzmann` for an ``e`` and ``St`` already validated (the public
@@ -294,18 +339,11 @@ def _boltzmann_state(e: float, St: float, phi: float, model: str, sources: str,
     if branch not in BRANCHES:
         raise ParameterError(f"branch must be one of {BRANCHES}, got {branch!r}")
     check_heating(e, St)
+    _FAST_TAGS[(model, sources)] = (level, second)
     s = 2.0 / St
     if branch == "ignited":
-        out = np.empty(19)
-        _shear_point(s, level, e, second, phi, g0, out)
-        if out[0] == 1.0:
-            ok, it, rn, T_star, mu, N1, N2, a, gnu, eps = out[:10].tolist()
-            st = object.__new__(ShearState)    # frozen dataclass: fill without __setattr__
-            st.__dict__.update(e=e, St=St, phi=phi, model=model, sources=sources,
-                               branch=branch, T_star=T_star, mu_star=mu, N1=N1, N2=N2,
-                               alpha2=a, P_star=out[10:].reshape(3, 3),
-                               gamma_dot_over_nu0=gnu, eps=eps, residual=rn,
-                               iterations=int(it), g0=g0)
+        st = _ignited(e, St, phi, model, sources, level, second, g0)
+        if st is not None:
             return st
     elif math.isinf(St):
         raise NoSteadyStateError("without drag (St = inf) there is no unstable middle branch: "

@@ -16,7 +16,8 @@ from .. import units
 from ..errors import NoSteadyStateError, ParameterError, check_range
 from ..kinetics.enskog_sources import enskog_order
 from ._core import _residual, _workspace
-from .boltzmann import _GAMMA, _NU0_FACTOR, _SHEAR_UNIT, ShearState, _boltzmann_state
+from .boltzmann import (_GAMMA, _NU0_FACTOR, _SHEAR_UNIT, ShearState, _boltzmann_state,
+                        fast_ignited)
 from .enskog import _Model, steady_shear_enskog
 from .params import check_e, check_heating, check_phi, check_St, level_spec, level_tag
 
@@ -132,6 +133,10 @@ def steady_shear(e: float, St: float, phi: float, *, model: str = "G14", sources
     NoSteadyStateError
         St below the critical Stokes number of :func:`critical_stokes` (the message names it).
     """
+    if enskog is False and g0 is None and branch == "ignited":
+        st = fast_ignited(e, St, phi, model, sources)   # the common call, checks folded in
+        if st is not None:
+            return st
     e = check_e(e)
     St = check_St(St)
     enskog = _enskog_name(enskog)
