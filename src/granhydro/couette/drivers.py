@@ -327,7 +327,8 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
         if refinement_check and refinement.diverging(changes, u_y):
             msg = refinement.message(model.level, [s["N"] for s in seq][-3:], changes,
                                      entry["change_field"], m.dy / m.mean_free_path,
-                                     model.spec.hyperbolic_in_shear, u_y)
+                                     model.spec.hyperbolic_in_shear
+                                     or model.spec.options.get("regularised", False), u_y)
             if writer is not None:
                 writer.set_attr("steady_solver", {"coarse_N": Nc, "newton": seq,
                                                   "failed_at_N": N})

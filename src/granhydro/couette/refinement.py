@@ -86,16 +86,18 @@ def diverging(changes: list[float], u_y: list[float] | None = None) -> bool:
 
 
 def message(level: str, Ns: list[int], changes: list[float], field: str, dy_lambda: float,
-            hyperbolic: bool, u_y: list[float] | None = None) -> str:
+            well_posed: bool, u_y: list[float] | None = None) -> str:
     """What :class:`NotGridConvergedError` says: where the refinement stopped converging, by
     how much, and what to do.  ``Ns`` are the last three grid levels, ``changes`` the
-    changes onto the last two."""
+    changes onto the last two; ``well_posed``: the level is hyperbolic in shear or
+    regularised (then no standing waves of an ill-posed system are to blame)."""
     from ..doclinks import doc
 
     why = ("the steady equations of the ill-posed (not hyperbolic in shear) system carry "
-           "standing waves that this grid resolves" if not hyperbolic else
-           "the discretisation does not converge here")
-    alt = " or the well-posed level R14" if not hyperbolic else ""
+           "standing waves that this grid resolves" if not well_posed else
+           "Newton from the interpolated coarser solution reached a different solution of "
+           "this grid's discrete equations")
+    alt = " or the well-posed level R14" if not well_posed else ""
     n0, n1, n2 = Ns[-3:]
     uy = (f", and the transverse velocity u_y (zero in the continuum) grew from "
           f"{u_y[-2]:.3g} to {u_y[-1]:.3g} of the thermal speed" if u_y else "")

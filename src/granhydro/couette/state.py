@@ -115,8 +115,10 @@ def interpolate(U: np.ndarray, N: int, periodic: bool) -> np.ndarray:
     """Primitive fields resampled to ``N`` cells.
 
     Between walls: cubic (4-point Lagrange through the nearest cell centres, one-sided at
-    the walls), each value clipped to the range of its four points so that no new extremum
-    (e.g. a negative temperature) appears; the steady solver's grid sequencing starts each
+    the walls), each value clipped to the range of its four points widened by their largest
+    second difference (a smooth extremum keeps its cubic shape, a steep front gains no new
+    extremum beyond that), and a density or normal stress that would not be positive takes
+    the linear value; the steady solver's grid sequencing starts each
     level from this (its first residual is ~100x smaller than after linear interpolation,
     measured on the shipped suspension case).  Periodic: linear with the period.  The cell
     means of rho and of the momenta rho u_x, rho u_y are kept exactly (the invariants the
@@ -128,6 +130,10 @@ def interpolate(U: np.ndarray, N: int, periodic: bool) -> np.ndarray:
     for k in (1, 2):
         out[k] += ((U[0] * U[k]).mean() - (out[0] * out[k]).mean()) / out[0].mean()
     return out
+
+
+#: rows of the primitive fields that must stay positive (rho, P_xx, P_yy, P_zz)
+_POSITIVE = (0, 3, 4, 5)
 
 
 def _resample(U: np.ndarray, N: int, periodic: bool) -> np.ndarray:
@@ -148,6 +154,16 @@ def _resample(U: np.ndarray, N: int, periodic: bool) -> np.ndarray:
     # the walls (the first and last fine cells lie outside the coarse centres)
     j = np.clip(np.floor(x).astype(int), 0, n - 2)
     lin = U[:, j] + (x - j) * (U[:, j + 1] - U[:, j])
-    lo = np.minimum(pts.min(axis=0), lin)
-    hi = np.maximum(pts.max(axis=0), lin)
-    return np.clip(out, lo, hi)
+    # the range also admits the cubic's own overshoot at a smooth extremum (bounded by the
+    # stencil's second differences): clipping there left a kink of size dy^2 u'' at the
+    # channel centre, which the regularised level's second-derivative terms turned into an
+    # O(1) residual that Newton did not remove (R14 at N = 3200, docs/performance.md)
+    d2 = np.maximum(np.abs(pts[0] - 2.0 * pts[1] + pts[2]), np.abs(pts[1] - 2.0 * pts[2] + pts[3]))
+    lo = np.minimum(pts.min(axis=0), lin) - d2
+    hi = np.maximum(pts.max(axis=0), lin) + d2
+    out = np.clip(out, lo, hi)
+    # a density or normal stress the wider range let reach zero takes the linear value
+    pos = [k for k in _POSITIVE if k < U.shape[0]]
+    bad = out[pos] <= 0.0
+    out[pos] = np.where(bad, lin[pos], out[pos])
+    return out
