@@ -157,3 +157,29 @@ def test_run_file_and_inspect_carry_the_last_change(tmp_path):
     assert [e["N"] for e in seq][-2:] == [100, 200]
     assert (g["N_from"], g["N"]) == (100, 200)
     assert g["change"] == seq[-1]["change"] > 0 and g["field"] == seq[-1]["change_field"]
+
+
+def test_interpolation_keeps_a_smooth_extremum_at_fourth_order():
+    """Grid-sequencing interpolation of a profile with an interior maximum (cos, like T at
+    the channel centre): the error against the exact function falls at fourth order, also
+    at the extremum, where clipping to the four points' range would leave an O(dy^2)
+    kink; a density with a steep front near zero stays positive."""
+    from granhydro.couette.state import interpolate
+
+    def sample(n):
+        y = (np.arange(n) + 0.5) / n
+        U = np.ones((7, n))
+        U[3] = 2.0 + np.cos(np.pi * (2.0 * y - 1.0))     # P_xx: maximum at the centre
+        return U
+
+    errs = []
+    for n in (20, 40, 80):
+        fine = interpolate(sample(n), 2 * n, False)
+        errs.append(np.abs(fine[3] - sample(2 * n)[3]).max())
+    rates = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(rates > 3.7), (errs, rates)
+    # steep front: rho from 1e-3 to 1 over two cells keeps rho > 0
+    n = 16
+    U = np.ones((7, n))
+    U[0] = np.where(np.arange(n) < 8, 1e-3, 1.0)
+    assert interpolate(U, 32, False)[0].min() > 0.0
