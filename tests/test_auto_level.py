@@ -196,8 +196,9 @@ def test_auto_with_enskog_leaves_out_the_regularised_level():
 def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     """A rarefied suspension (H = 5 lambda) where the moment levels differ by over 20 %: at
     accuracy 0.2 the ladder escalates to the DSMC (500 particles, a short average); the
-    stored run is the particle run, its estimate the relative standard error of centre T*
-    stored with it (errors/T_star), and it starts from R14's profile (warm start)."""
+    stored run is the particle run, its estimate the largest relative standard error of the
+    four compared quantities (T*'s the one stored with it, errors/T_star), and it starts from
+    R14's profile (warm start)."""
     import h5py
     import numpy as np
 
@@ -222,7 +223,11 @@ def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     # warm-started from R14's stored profile, with the case's explicit transient
     assert dpar["start"] == "profile" and dpar["t_transient"] == 20.0
     T = me["levels"][-1]["centre"]["T_star"]
-    assert me["estimate"] == pytest.approx(err / T, rel=1e-12) and me["estimate"] < 0.2
+    # the estimate is the largest of the four compared quantities' errors; T*'s is the stored
+    se = me["levels"][-1]["standard_errors"]
+    assert set(se) == {"T_star", "mu_star", "N1", "slip"}
+    assert se["T_star"] == pytest.approx(err / T, rel=1e-12)
+    assert me["estimate"] == max(se.values()) and me["estimate"] < 0.2
     # one run, averaged in chunks: the first is a quarter of t_average; it stops at the first
     # chunk whose centre T* error is <= the accuracy with >= 8 blocks (or at 16 t_average)
     runs = me["levels"][-1]["runs"]
@@ -293,7 +298,9 @@ def test_auto_dsmc_rung_with_replicas(tmp_path):
     assert d["replicas"] == 2 and len(d["replica_centre_T_star"]) == 2
     assert js["params"].get("start") is None and js["params"]["t_transient"] == 20.0
     T_c = me.levels[-1]["centre"]["T_star"]
-    assert me.estimate == pytest.approx(err / T_c, rel=1e-12)
+    se = me.levels[-1]["standard_errors"]
+    assert se["T_star"] == pytest.approx(err / T_c, rel=1e-12)
+    assert me.estimate == max(se.values())
     assert me.levels[-1]["runs"][-1]["standard_error"] == pytest.approx(me.estimate, rel=1e-9)
     assert np.isfinite(me.estimate) and me.estimate > 0
     # the auto level's target is the accuracy; the case's cap applies to it

@@ -11,13 +11,13 @@ largest relative difference of the pair is the estimated model error.  If the to
 level still disagrees, the case escalates to the particle solver (the Couette DSMC of
 :mod:`granhydro.dsmc.couette`, warm-started from the best moment level's stored profiles of
 rho, u_x and P, :class:`granhydro.dsmc.couette.InitialProfile`, with the short warm-start
-transient unless the case gives ``dsmc.t_transient``); its estimated error is the standard
-error of its centre T*.  The DSMC is one run with incremental averaging
-(:func:`granhydro.dsmc.couette.run_couette` ``target_error``): the first chunk averages a
-quarter (:data:`PILOT_FRACTION`) of the case's ``dsmc.t_average``, and further chunks follow
-(each to the time the ``t^-1/2`` law of the standard error predicts) until the relative
-standard error of the centre T* is at most the accuracy (or ``dsmc.target_error`` if that is
-smaller) with at least :data:`MIN_BLOCKS` blocks of >= 5 autocorrelation times, or until
+transient unless the case gives ``dsmc.t_transient``); its estimated error is the largest
+relative standard error of the four quantities.  The DSMC is one run with incremental
+averaging (:func:`granhydro.dsmc.couette.run_couette` ``target_error`` with ``target_on`` all
+four): the first chunk averages a quarter (:data:`PILOT_FRACTION`) of the case's
+``dsmc.t_average``, and further chunks follow (each to the time the ``t^-1/2`` law of the
+standard error predicts) until the relative standard error of each of the four is at most
+the accuracy (or ``dsmc.target_error`` if that is smaller) with at least :data:`MIN_BLOCKS` blocks of >= 5 autocorrelation times, or until
 ``dsmc.t_average_max`` (default :data:`T_AVERAGE_MAX_FACTOR` ``* dsmc.t_average``).  The
 chunks are recorded in the rung's ``runs`` (``t_average``, ``standard_error``,
 ``n_blocks`` after each chunk).  With ``dsmc.replicas = k`` the rung is ``k`` independent
@@ -44,12 +44,13 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from . import units
 from .errors import CaseFileError, GranhydroError
 
 #: the moment levels in the order they are tried (cost and closure order increase)
 LADDER = ("G13", "G14", "R14")
 #: the quantities two levels must agree on (keys of :func:`centre_values`)
-QUANTITIES = ("T_star", "mu_star", "N1", "slip")
+QUANTITIES = units.COUETTE_SUMMARY
 #: the default relative accuracy (``model.accuracy``)
 DEFAULT_ACCURACY = 0.02
 #: the name of the particle rung in ``model_error["levels"]``
@@ -159,8 +160,9 @@ def climb(levels: tuple[str, ...], measure: Callable[[str], dict], accuracy: flo
     the estimate is their :func:`relative_difference`.  A level whose run fails
     (:class:`~granhydro.errors.GranhydroError`) is recorded with its error and skipped.  If
     no pair agrees, ``dsmc(best)`` (``best``: the centre values of the last successful level,
-    or None) returns ``(centre values, relative standard error of centre T*, runs)`` and is
-    chosen, with that standard error as the estimate; without ``dsmc``
+    or None) returns ``(centre values, relative standard errors, runs)`` (a dict per compared
+    quantity, or one number for the centre T*) and is chosen, with the largest of those
+    errors as the estimate; without ``dsmc``
     :class:`~granhydro.errors.GranhydroError` says that no pair agreed.  ``quantities``: the
     keys compared (:func:`relative_difference`; uniform shear has no wall slip)."""
     from .results import RunInterrupted
@@ -189,9 +191,13 @@ def climb(levels: tuple[str, ...], measure: Callable[[str], dict], accuracy: flo
     if dsmc is None:
         raise GranhydroError(f"no two consecutive levels of {levels} agree within {accuracy:g}")
     t0 = time.perf_counter()
-    vals, err, runs = dsmc(ok[-1]["centre"] if ok else None)
+    vals, errs, runs = dsmc(ok[-1]["centre"] if ok else None)
+    if not isinstance(errs, dict):      # a DSMC that reports the T* error alone
+        errs = {"T_star": float(errs)}
+    err = max(float(v) for v in errs.values())
     rung = {"level": DSMC, "centre": dict(vals), "wall_time": time.perf_counter() - t0,
-            "standard_error_T_star": float(err), "runs": runs}
+            "standard_error_T_star": float(errs.get("T_star", math.nan)),
+            "standard_errors": {k: float(v) for k, v in errs.items()}, "runs": runs}
     if ok:
         rung["difference"] = relative_difference(ok[-1]["centre"], vals, quantities)
         rung["compared_with"] = ok[-1]["level"]
@@ -277,14 +283,17 @@ def run_auto(case, out: str | Path, *, progress=False, measure=None, dsmc=None):
             t_max = d.get("t_average_max")
             t_max = float(t_max) if t_max is not None else T_AVERAGE_MAX_FACTOR * t_case
             t_avg = PILOT_FRACTION * t_case
+            # the target holds for every compared quantity (the DSMC's errors of mu*, N1
+            # and the slip are larger than that of T*, and the estimate is their maximum)
             dcase = dataclasses.replace(case, method="dsmc", T_star=float(T0), model=model,
                                         dsmc=dict(d, t_average=t_avg, target_error=target,
-                                                  t_average_max=max(t_max, t_avg)))
+                                                  t_average_max=max(t_max, t_avg),
+                                                  target_on=list(QUANTITIES)))
             res = dsmc_run(dcase, dcase.model, path, progress=progress, initial_profile=prof)
             summaries[DSMC] = res
-            vals, err = _dsmc_centre_error(path)
+            vals, _ = _dsmc_centre_error(path)
             runs = [dict(c) for c in res.diagnostics["chunks"]]
-            return vals, err, runs
+            return vals, dict(runs[-1]["errors"]), runs
 
         me = climb(ladder(case.model), measure or run_level, case.accuracy,
                    dsmc=dsmc or run_dsmc)

@@ -59,6 +59,9 @@ A case file selects the scene and nothing more than it needs::
                             # the centre T* is <= this, in (0, 1) (granhydro.dsmc.couette)
     t_average_max = 16000.0 # optional, with target_error (or model.level = "auto"): cap of
                             # the averaging time (>= t_average; default 16 t_average)
+    target_on = ["T_star"]  # optional, with target_error: the quantities whose relative
+                            # standard errors must all reach it, from "T_star", "mu_star",
+                            # "N1", "slip" (default the centre T*; "auto" targets all four)
     replicas = 1            # independent replicas (seeds seed, seed+1, ...) run in parallel
                             # processes and combined, integer in [1, 64]
 """
@@ -97,7 +100,8 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
     "solver": {"method": ((str,), "moments")},
     "dsmc": {"n_particles": ((int,), 20000), "dt": (_NUM, 0.02), "t_transient": (_NUM, 200.0),
              "t_average": (_NUM, 1000.0), "seed": ((int,), 0), "target_error": (_NUM, None),
-             "t_average_max": (_NUM, None), "replicas": ((int,), 1)},
+             "t_average_max": (_NUM, None), "replicas": ((int,), 1),
+             "target_on": ((list,), None)},
 }
 METHODS = ("moments", "dsmc")
 #: string values of ``model.enskog`` (DSMC only): the mean-velocity shift (= true) and the
@@ -368,6 +372,16 @@ def _check_dsmc(d: dict, auto: bool = False) -> None:
         if not (math.isfinite(tm) and tm > 0 and tm >= ta):
             raise CaseFileError(f"'dsmc.t_average_max' = {tm!r} must be a finite number in the "
                                 f"range [dsmc.t_average = {ta:g}, inf)")
+    on = d["target_on"]
+    if on is not None:
+        from .units import COUETTE_SUMMARY as TARGET_QUANTITIES
+
+        if te is None and not auto:
+            raise CaseFileError("'dsmc.target_on' selects what the incremental averaging "
+                                "targets: it needs 'dsmc.target_error'")
+        if not on or any(not isinstance(q, str) or q not in TARGET_QUANTITIES for q in on):
+            raise CaseFileError(f"'dsmc.target_on' = {on!r} must be a non-empty list of "
+                                f"{list(TARGET_QUANTITIES)}")
     k = d["replicas"]
     if not 1 <= k <= MAX_REPLICAS:
         raise CaseFileError(f"'dsmc.replicas' = {k!r} must be an integer in the range "

@@ -23,6 +23,12 @@ import numpy as np
 #: shear rate in reduced units (velocity unit gamma_dot*sigma/2, length unit sigma)
 GAMMA_DOT_REDUCED = 2.0
 
+#: the quantities a Couette run is summarised (and its model error measured) by: the centre
+#: T*, mu*, N1 (mean of the central cells) and the wall slip (mean magnitude of the two
+#: walls' ``u_x - u_w``); the auto level compares them, the DSMC can average until each is
+#: known to a target error
+COUETTE_SUMMARY = ("T_star", "mu_star", "N1", "slip")
+
 
 def number_density(phi: float, sigma: float = 1.0) -> float:
     """Number density ``n = 6 phi / (pi sigma^3)``."""

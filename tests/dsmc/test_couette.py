@@ -516,6 +516,29 @@ def test_target_error_stops_at_the_inverse_square_root_time():
     assert b.T_series.size == round((b.params["t_transient"] + t1) / 0.1)
 
 
+def test_target_on_all_quantities_meets_each_and_agrees_with_the_stored_errors():
+    """``target_on`` all four: the run stops only when the largest of the four relative
+    errors is below the target (so it averages longer than for T* alone, whose error is the
+    smallest); the recorded mu* error is the stored relative error of the centre P_xy (the
+    jackknife of the same blocks, computed independently by the final statistics)."""
+    t0 = 100.0
+    a = _run(t_average=t0, seed=6, **_THERMAL)
+    target = 2.0 * _centre_rel_err(a)        # T* alone: met by the first chunk
+    b = _run(t_average=t0, seed=6, target_error=target, t_average_max=40 * t0,
+             target_on=dc.TARGET_QUANTITIES, **_THERMAL)
+    last = b.diagnostics["chunks"][-1]
+    assert set(last["errors"]) == set(dc.TARGET_QUANTITIES)
+    assert b.diagnostics["target_met"] and max(last["errors"].values()) <= target
+    assert last["standard_error"] == max(last["errors"].values())
+    assert b.params["t_average"] > t0 and b.params["target_on"] == list(dc.TARGET_QUANTITIES)
+    c = dc.centre_cells(b.y.size)
+    mu_err = float(np.mean(b.errors["P_xy"][c]) / abs(np.mean(b.fields["P_xy"][c])))
+    assert last["errors"]["mu_star"] == pytest.approx(mu_err, rel=1e-9)
+    assert last["errors"]["T_star"] == pytest.approx(_centre_rel_err(b), rel=1e-9)
+    with pytest.raises(ParameterError, match="target_on"):
+        _run(target_error=0.1, target_on=("N2",))
+
+
 def test_target_error_cap_warns_and_says_so():
     """An unreachable target stops at t_average_max (rounded up to a whole sub-block) with a
     RuntimeWarning naming the target, and diagnostics say it was not met."""
@@ -545,6 +568,9 @@ def test_target_error_cap_warns_and_says_so():
     ("replicas", 0, r"'dsmc\.replicas' = 0 must be an integer in the range \[1, 64\]"),
     ("replicas", 65, r"'dsmc\.replicas' = 65 must be an integer in the range \[1, 64\]"),
     ("replicas", 2.0, r"'dsmc\.replicas' must be of type int"),
+    ("target_on", ["T_star", "N2"], r"'dsmc\.target_on' = \['T_star', 'N2'\] must be a "
+                                    r"non-empty list of"),
+    ("target_on", [], r"'dsmc\.target_on' = \[\] must be a non-empty list"),
 ])
 def test_case_file_checks_the_new_dsmc_keys(key, val, msg):
     import tomllib
@@ -554,7 +580,7 @@ def test_case_file_checks_the_new_dsmc_keys(key, val, msg):
 
     raw = tomllib.loads(_CASE)
     raw["dsmc"][key] = val
-    if key == "t_average_max":
+    if key in ("t_average_max", "target_on"):
         raw["dsmc"]["target_error"] = 0.05
     with pytest.raises(CaseFileError, match=msg):
         case_from_dict(raw)

@@ -105,38 +105,89 @@ def centre_cells(n_cells: int) -> list[int]:
     return [n_cells // 2] if n_cells % 2 else [n_cells // 2 - 1, n_cells // 2]
 
 
-def centre_T_error(sub: np.ndarray, L: int, av: np.ndarray, yc: np.ndarray, n_ref: float
-                   ) -> tuple[float, int, float]:
-    """Relative block-jackknife standard error of the centre T* from the sub-block sums.
+#: quantities an incremental average can target (``target_on``): the centre T*, mu*, N1
+#: (as ``granhydro inspect`` reads them) and the wall slip (mean magnitude of the two walls'
+#: ``u_x - u_w``, ``u_x`` extrapolated linearly to the wall face)
+TARGET_QUANTITIES = units.COUETTE_SUMMARY
+_QUANTITY_NAMES = {"T_star": "centre T*", "mu_star": "centre mu*", "N1": "centre N1",
+                   "slip": "wall slip"}
+
+
+def centre_errors(sub: np.ndarray, L: int, av: np.ndarray, yc: np.ndarray, n_ref: float,
+                  quantities: tuple[str, ...] = ("T_star",), wall_speed: float = 0.0
+                  ) -> tuple[dict[str, float], int, float]:
+    """Relative block-jackknife standard errors of the centre rheology from the sub-block sums.
 
     The blocks are those of the final statistics of :func:`run_couette` (>= 5 integrated
-    autocorrelation times of the channel series ``av``, :func:`choose_n_blocks`), so the value
-    equals ``mean(errors["T_star"][c]) / mean(fields["T_star"][c])`` over the centre cells
-    ``c`` of the finished run.
+    autocorrelation times of the channel series ``av``, :func:`choose_n_blocks`), so the T*
+    value equals ``mean(errors["T_star"][c]) / mean(fields["T_star"][c])`` over the centre
+    cells ``c`` of the finished run.  ``mu_star`` is ``-P_xy`` over a constant (its relative
+    error is that of the centre ``P_xy``), ``N1 = 3 (P_xx - P_yy)/tr P``, ``slip`` the mean
+    magnitude of ``1.5 u_x[0] - 0.5 u_x[1] + wall_speed`` and its mirror at the upper wall
+    (:meth:`granhydro.geometry.PlaneCouette.wall_slip`); each is a function of the block
+    means, so the jackknife carries the correlations between fields and cells.
 
     Returns
     -------
-    err : float
-        Relative standard error (inf if undefined).
+    errors : dict
+        Relative standard error of each of ``quantities`` (inf if undefined).
     n_blocks : int
     tau : float
         Integrated autocorrelation time in steps.
     """
+    unknown = [q for q in quantities if q not in TARGET_QUANTITIES]
+    if unknown or not quantities:
+        raise ParameterError(f"target quantities must be among {TARGET_QUANTITIES}, got "
+                             f"{tuple(quantities)!r}")
     n_sub = sub.shape[0]
     tau = max(integrated_autocorrelation_time(av[:, 0]),
               integrated_autocorrelation_time(av[:, 1]))
     nb = choose_n_blocks(n_sub, tau / L)
-    idx = centre_cells(yc.size)
-    X = sub[:, idx, :].reshape(n_sub, -1) / L
+    n = yc.size
+    idx = centre_cells(n)
+    cells = idx + ([0, 1, n - 2, n - 1] if "slip" in quantities and n >= 4 else [])
+    X = sub[:, cells, :].reshape(n_sub, -1) / L
     bm = block_means(X, nb)
+    ix = {k: FIELDS.index(k) for k in ("rho", "u_x", "P_xx", "P_yy", "P_zz", "P_xy")}
+    nc = len(idx)
 
     def obs(mean):
-        F = fields_from_sums(mean.reshape(len(idx), N_ACC), yc[idx], n_ref)
-        return (F[3] + F[4] + F[5]) / (3.0 * F[0])
+        F = fields_from_sums(mean.reshape(len(cells), N_ACC), yc[cells], n_ref)
+        Pxx, Pyy, Pzz = F[ix["P_xx"], :nc], F[ix["P_yy"], :nc], F[ix["P_zz"], :nc]
+        out = []
+        for q in quantities:     # per centre cell (the slip: one value), as inspect averages
+            if q == "T_star":
+                out.append((Pxx + Pyy + Pzz) / (3.0 * F[ix["rho"], :nc]))
+            elif q == "mu_star":
+                out.append(-F[ix["P_xy"], :nc])
+            elif q == "N1":
+                out.append(3.0 * (Pxx - Pyy) / (Pxx + Pyy + Pzz))
+            else:
+                u = F[ix["u_x"], nc:]
+                lo = 1.5 * u[0] - 0.5 * u[1] + wall_speed
+                hi = 1.5 * u[3] - 0.5 * u[2] - wall_speed
+                out.append(np.array([0.5 * (abs(lo) + abs(hi))]))
+        return np.concatenate(out)
 
     val, err = jackknife(bm, obs)
-    rel = float(np.mean(err) / abs(np.mean(val)))
-    return (rel if math.isfinite(rel) else math.inf), int(nb), float(tau)
+    errors, k = {}, 0
+    for q in quantities:
+        m = 1 if q == "slip" else nc
+        # mean error of the cells over the magnitude of their mean (inspect's centre value)
+        den = abs(float(np.mean(val[k:k + m])))
+        rel = float(np.mean(err[k:k + m])) / den if den > 0.0 else math.inf
+        errors[q] = rel if math.isfinite(rel) else math.inf
+        k += m
+    return errors, int(nb), float(tau)
+
+
+def centre_T_error(sub: np.ndarray, L: int, av: np.ndarray, yc: np.ndarray, n_ref: float
+                   ) -> tuple[float, int, float]:
+    """Relative block-jackknife standard error of the centre T* (:func:`centre_errors`)."""
+    errs, nb, tau = centre_errors(sub, L, av, yc, n_ref, ("T_star",))
+    return errs["T_star"], nb, tau
+
+
 _GAMMA = units.GAMMA_DOT_REDUCED
 _SIGMA = 1.0
 #: string values of ``run_couette(enskog=...)`` and their kernel modes (``False`` is 0, ``True``
@@ -465,7 +516,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 g0: float | str = 1.0, on_unsteady: str = "raise", progress: bool = False,
                 initial_profile: InitialProfile | dict | None = None,
                 target_error: float | None = None, t_average_max: float | None = None,
-                min_blocks: int = MIN_BLOCKS) -> CouetteDSMCResult:
+                min_blocks: int = MIN_BLOCKS, target_on: tuple[str, ...] = ("T_star",)
+                ) -> CouetteDSMCResult:
     """DSMC of plane Couette flow (or Lees–Edwards uniform shear) of docs/theory.md §1, docs/couette.md.
 
     Parameters
@@ -563,6 +615,11 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     min_blocks : int
         Blocks the ``target_error`` stop needs (default :data:`MIN_BLOCKS`; :func:`run_replicas`
         asks each of ``k`` replicas for ``ceil(MIN_BLOCKS/k)``, at least 2).
+    target_on : tuple of str
+        The quantities whose relative standard errors must all meet ``target_error``
+        (:data:`TARGET_QUANTITIES`, :func:`centre_errors`): default the centre T* alone;
+        ``model.level = "auto"`` asks for all four it compares.  Each chunk's errors are in
+        ``diagnostics["chunks"][i]["errors"]``.
 
     Returns
     -------
@@ -612,6 +669,15 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     elif t_average_max is not None:
         raise ParameterError("t_average_max caps the incremental averaging: it needs "
                              "target_error")
+    if isinstance(target_on, str):
+        target_on = (target_on,)
+    target_on = tuple(target_on)
+    if not target_on or any(q not in TARGET_QUANTITIES for q in target_on):
+        raise ParameterError(f"target_on must be a non-empty selection of {TARGET_QUANTITIES}, "
+                             f"got {target_on!r}")
+    if "slip" in target_on and walls == "periodic":
+        raise ParameterError("target_on = 'slip' needs walls (not the periodic Lees-Edwards "
+                             "cell)")
     if on_unsteady not in ("raise", "return"):
         raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
     if isinstance(enskog, (bool, np.bool_)):
@@ -729,8 +795,12 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         pcs = list(pc_sub) if enskog else []
         n_cap = int(math.ceil(t_average_max / dt - 1e-9))
         while True:
-            err_c, nb_c, tau_c = centre_T_error(np.array(subs), L, series[n_tr:done], yc, n_ref)
-            chunks.append(dict(t_average=n_av * dt, standard_error=err_c, n_blocks=nb_c))
+            errs_c, nb_c, tau_c = centre_errors(np.array(subs), L, series[n_tr:done], yc,
+                                                n_ref, target_on, uw)
+            worst = max(errs_c, key=errs_c.get)
+            err_c = errs_c[worst]
+            chunks.append(dict(t_average=n_av * dt, standard_error=err_c, n_blocks=nb_c,
+                               errors=errs_c, worst=worst))
             if (err_c <= target_error and nb_c >= min_blocks) or n_av >= n_cap:
                 break
             t_next = time_for_error(n_av * dt, err_c, target_error, tau_c * dt,
@@ -770,7 +840,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         if chunks[-1]["standard_error"] > target_error or chunks[-1]["n_blocks"] < min_blocks:
             warnings.warn(
                 f"DSMC Couette: target_error = {target_error:g} not reached: relative standard "
-                f"error of the centre T* {chunks[-1]['standard_error']:.3g} with "
+                f"error of the {_QUANTITY_NAMES[chunks[-1]['worst']]} "
+                f"{chunks[-1]['standard_error']:.3g} with "
                 f"{chunks[-1]['n_blocks']} blocks after t_average_max = {n_av * dt:g}/gamma_dot;"
                 " raise dsmc.t_average_max or n_particles", RuntimeWarning, stacklevel=2)
     wall_time = time.perf_counter() - t0
@@ -852,6 +923,8 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
         params["start"] = "profile"
     if target_error is not None:
         params["target_error"] = target_error
+        if target_on != ("T_star",):
+            params["target_on"] = list(target_on)
         params["t_average_max"] = t_average_max
     if mode == 1:
         params["enskog_u_time"] = enskog_u_time
@@ -1005,14 +1078,24 @@ def combine_replicas(results: list[CouetteDSMCResult], target_error: float | Non
     rel_c = float(np.mean(errors["T_star"][c]) / abs(np.mean(fields["T_star"][c])))
     if target_error is not None:
         diag["replica_chunks"] = [r.diagnostics.get("chunks") for r in results]
+        # the other targeted quantities: the replicas' own relative errors, combined as
+        # independent means of about equal values, sqrt(sum err_i^2)/k
+        last = [ch[-1] for ch in diag["replica_chunks"] if ch]
+        errs = {"T_star": rel_c}
+        for q in (last[0].get("errors", {}) if last else {}):
+            if q != "T_star":
+                errs[q] = float(np.sqrt(sum(ch["errors"][q] ** 2 for ch in last)) / k)
+        worst = max(errs, key=errs.get)
         diag["chunks"] = [dict(t_average=float(np.mean(diag["replica_t_average"])),
-                               standard_error=rel_c, n_blocks=diag["n_blocks_total"])]
-        diag["target_met"] = bool(rel_c <= target_error
+                               standard_error=errs[worst], n_blocks=diag["n_blocks_total"],
+                               errors=errs, worst=worst)]
+        diag["target_met"] = bool(errs[worst] <= target_error
                                   and diag["n_blocks_total"] >= MIN_BLOCKS)
         if not diag["target_met"]:
             warnings.warn(f"DSMC Couette: {k} replicas: target_error = {target_error:g} not "
-                          f"reached: combined relative standard error of the centre T* "
-                          f"{rel_c:.3g}", RuntimeWarning, stacklevel=2)
+                          f"reached: combined relative standard error of the "
+                          f"{_QUANTITY_NAMES[worst]} {errs[worst]:.3g}", RuntimeWarning,
+                          stacklevel=2)
     params = dict(r0.params, replicas=k,
                   t_average=float(np.mean([r.params["t_average"] for r in results])))
     if target_error is not None:
@@ -1158,6 +1241,8 @@ def run_case(case, model, out: str | Path, progress: bool = False,
         kw["target_error"] = float(d["target_error"])
         if d.get("t_average_max") is not None:
             kw["t_average_max"] = float(d["t_average_max"])
+        if d.get("target_on") is not None:
+            kw["target_on"] = tuple(d["target_on"])
     if initial_profile is not None:
         given = (case.raw.get("dsmc") or {}).get("t_transient")
         kw["t_transient"] = None if given is None else float(given)
