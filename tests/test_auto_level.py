@@ -188,9 +188,10 @@ def test_auto_where_it_cannot_apply_is_refused():
     assert c.with_overrides(level="G14").auto is False   # a fixed level replaces auto
 
 
-def test_auto_with_enskog_leaves_out_the_regularised_level():
+def test_auto_with_enskog_keeps_the_regularised_level():
+    """R14 takes G14's Enskog terms (docs/enskog.md §6): the ladder is the full one."""
     c = case_from_dict({**DRY, "model": {**DRY["model"], "enskog": True}})
-    assert auto_level.ladder(c.model) == ("G13", "G14")
+    assert auto_level.ladder(c.model) == ("G13", "G14", "R14")
 
 
 def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
@@ -253,7 +254,7 @@ def test_auto_with_enskog_escalates_to_the_dilute_dsmc(tmp_path):
     seen = {}
 
     def measure(level):
-        return _vals({"G13": 80.0, "G14": 100.0}[level])
+        return _vals({"G13": 80.0, "G14": 100.0, "R14": 120.0}[level])
 
     _, me = run_auto_with(case, tmp_path / "e.h5", measure, seen)
     assert me.chosen == "DSMC" and seen["g0"] == 1.0

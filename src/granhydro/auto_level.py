@@ -72,17 +72,9 @@ def check_accuracy(accuracy, where: str = "'model.accuracy'") -> float:
 
 
 def ladder(model) -> tuple[str, ...]:
-    """The moment levels tried for ``model``: :data:`LADDER` less the levels that cannot run
-    it (a regularised level with the Enskog terms)."""
-    from .levels import get_level
-
-    out = []
-    for name in LADDER:
-        spec = get_level(name)
-        if model.enskog and spec.options.get("regularised", False):
-            continue
-        out.append(name)
-    return tuple(out)
+    """The moment levels tried for ``model``: :data:`LADDER` (every rung runs the Enskog terms
+    too: R14 takes G14's, docs/enskog.md §6)."""
+    return LADDER
 
 
 def check_case(case) -> None:

@@ -62,17 +62,21 @@ def _terms(model, U):
     ("G14", 0.01, 0.7, math.inf, 1.0),
     ("G14", 0.05, 0.7, 10.0, 1.3),
     ("G13", 0.03, 0.8, 20.0, 1.0),
+    ("R14", 0.05, 0.9, 10.0, 1.0),
+    ("R14", 0.05, 0.7, 10.0, 1.3),
 ])
 def test_lees_edwards_state_is_the_homogeneous_enskog_state(level, phi, e, St, g0):
     """Newton on the full scheme (Lees–Edwards cell) from the Boltzmann state converges to
-    the homogeneous Enskog state with the productions to s^2 (the Couette kernel's order)."""
+    the homogeneous Enskog state with the productions to s^2 (the Couette kernel's order).
+    R14 equals G14 in uniform states, so its reference is G14's homogeneous state."""
     m = CouetteModel(level=level, geometry="uniform_shear", H=20.0, N=16, e=e, St=St, phi=phi,
                      g0=g0, enskog=True, limiter="central")
     s = CouetteScheme(m)
-    boltz = steady_shear(e, St, phi, model=level, g0=g0)
+    hom = "G14" if level == "R14" else level
+    boltz = steady_shear(e, St, phi, model=hom, g0=g0)
     res = newton_steady(m, _uniform(s, boltz), tolerance=1e-11, dtau0=1e8)
     U = res.state
-    ref = steady_shear(e, St, phi, model=level, g0=g0, enskog="second")
+    ref = steady_shear(e, St, phi, model=hom, g0=g0, enskog="second")
     p = U[3:6].sum(axis=0) / 3
     T_star = (p / U[0]) / units.shear_unit(units.GAMMA_DOT_REDUCED)
     assert np.ptp(T_star) < 1e-12 * T_star[0]
@@ -82,14 +86,14 @@ def test_lees_edwards_state_is_the_homogeneous_enskog_state(level, phi, e, St, g
                                np.array([ref.P_star_kinetic[0, 0], ref.P_star_kinetic[1, 1],
                                          ref.P_star_kinetic[2, 2], ref.P_star_kinetic[0, 1]])
                                / ref.T_star, rtol=1e-10, atol=1e-12)
-    if level == "G14":
+    if hom == "G14":
         assert U[9, 0] == pytest.approx(ref.alpha2, rel=1e-9)
     # the scheme's collisional stress is the uniform-shear series cut at s (flux order 1)
     _, th = _terms(m, U)
     rho, T = U[0, 0], p[0] / U[0, 0]
     Pi = np.array([[U[3, 0], U[6, 0], 0.0], [U[6, 0], U[4, 0], 0.0], [0.0, 0.0, U[5, 0]]]) / p[0]
     Fn = UniformShearSeries(e).coefficients(Pi - np.eye(3), (0.0, 0.0, 0.0),
-                                            U[9, 0] if level == "G14" else 0.0)
+                                            U[9, 0] if hom == "G14" else 0.0)
     sh = m.gamma_dot / math.sqrt(T)
     Pc = rho * (g0 * rho) * T * (Fn[0, PC] + sh * Fn[1, PC])   # K sigma T, K = g0 n rho
     np.testing.assert_allclose(th[:2, 0], Pc[[1, 3]], rtol=1e-10)
@@ -122,13 +126,14 @@ def test_elastic_energy_identity_and_momentum_conservation():
     assert abs(work) > 1e-3 * np.abs(U[1] * E[1]).sum() * m.dy   # not a trivial identity
 
 
-def test_total_shear_stress_is_uniform_between_maxwell_walls():
+@pytest.mark.parametrize("level", ["G14", "R14"])
+def test_total_shear_stress_is_uniform_between_maxwell_walls(level):
     """Dry flow (St = inf) between Maxwell walls: steady momentum makes P_xy + P^c_xy uniform;
     the kinetic part alone is not (collisional share 10 % at phi = 0.05)."""
     c = load_case(CASES / "couette_dry_thermal.toml")   # H = 10 lambda, N = 100, e = 0.9
     phi = 0.05
-    m = dataclasses.replace(c.model, enskog=True, g0=1.0, phi=phi, H=c.model.H * 0.01 / phi,
-                            T_w_star=1000.0 * (0.01 / phi) ** 2)
+    m = dataclasses.replace(c.model, level=level, enskog=True, g0=1.0, phi=phi,
+                            H=c.model.H * 0.01 / phi, T_w_star=1000.0 * (0.01 / phi) ** 2)
     r = steady_state(m, T_star=40.0)
     _, th = _terms(m, r.state)
     Pk = r.state[6]
@@ -191,9 +196,16 @@ def test_case_key_and_errors(tmp_path):
     T_star = U[3:6, 0].sum() / 3 / U[0, 0] / units.shear_unit(units.GAMMA_DOT_REDUCED)
     ref = steady_shear(0.9, 10.0, 0.02, model="G10", enskog="second")
     assert T_star == pytest.approx(ref.T_star, rel=1e-8)
+    # R14 (G14's Enskog terms, docs/enskog.md §6) runs from the case file: in uniform shear
+    # it is G14's homogeneous Enskog state
     r14 = {**base, "model": {**base["model"], "level": "R14"}}
-    with pytest.raises(CaseFileError, match="regularised"):
-        run_case(case_from_dict(r14), tmp_path / "r14.h5")
+    U = run_case(case_from_dict(r14), tmp_path / "r14.h5").state
+    T_star = U[3:6, 0].sum() / 3 / U[0, 0] / units.shear_unit(units.GAMMA_DOT_REDUCED)
+    assert T_star == pytest.approx(steady_shear(0.9, 10.0, 0.02, enskog="second").T_star,
+                                   rel=1e-9)
+    a10 = {**base, "model": {**base["model"], "level": "A10"}}
+    with pytest.raises(CaseFileError, match="Grad level"):
+        run_case(case_from_dict(a10), tmp_path / "a10.h5")
 
 
 def _lab_frame_errors(N):

@@ -258,12 +258,27 @@ def test_undamped_newton_gives_the_steady_state_of_the_marching_scheme():
     assert steady_residual(march, march.hybrid(Ud)) > 1e-6
 
 
-def test_r14_with_enskog_terms_is_refused_clearly():
-    """model.enskog = true with R14: a CaseFileError naming the level, from the scheme and
-    from the case runner (not derived: docs/regularised.md §7)."""
+def test_r14_takes_the_enskog_terms_of_g14():
+    """model.enskog = true with R14 (docs/enskog.md §6): the Enskog terms are evaluated with
+    Grad's distribution of the 14 fields, so on the same non-uniform state between walls
+    R14's Enskog rate is G14's exactly, and the full rate differs from R14's Boltzmann rate by
+    exactly that."""
     from granhydro.couette.scheme import CouetteScheme
-    from granhydro.errors import CaseFileError
 
-    with pytest.raises(CaseFileError, match="regularised level 'R14'"):
-        CouetteScheme(CouetteModel(level="R14", enskog=True, N=16))
-    CouetteScheme(CouetteModel(level="G14", enskog=True, N=16))   # G14 keeps its Enskog terms
+    kw = dict(geometry="couette", walls="maxwell", H=40.0, N=20, e=0.8, St=10.0, phi=0.03,
+              T_w_star=50.0, limiter="central", enskog=True, g0=1.2)
+    g14 = CouetteScheme(CouetteModel(level="G14", **kw))
+    r14 = CouetteScheme(CouetteModel(level="R14", **kw))
+    st = steady_shear(0.8, 10.0, 0.03, model="G14")
+    P = st.P(1.0, 1.0)
+    y = g14.y / 40.0
+    U = np.array([1 + 0.2 * np.cos(np.pi * y), 0.5 * y, 0.0 * y, P[0, 0] * (1 + 0.1 * y),
+                  P[1, 1] * (1 - 0.05 * y**2), P[2, 2] * (1 + 0.03 * y), P[0, 1] + 0.0 * y,
+                  0.1 * np.sin(np.pi * y), 0.05 * y, 0.1 + 0.05 * y**2])
+    V = g14.hybrid(U)
+    E = g14.add_enskog(V, np.zeros_like(V))
+    assert np.abs(E).max() > 0
+    assert np.array_equal(r14.add_enskog(V, np.zeros_like(V)), E)
+    boltz = CouetteScheme(CouetteModel(level="R14", **{**kw, "enskog": False}))
+    np.testing.assert_allclose(r14.rate_data(V), boltz.rate_data(V) + E, rtol=0,
+                               atol=1e-13 * np.abs(boltz.rate_data(V)).max())

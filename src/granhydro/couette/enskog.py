@@ -57,10 +57,11 @@ ENSKOG_LAYOUTS = (_COMMON, _COMMON + ("q_x", "q_y"), _COMMON + ("q_x", "q_y", "a
 
 
 def check_enskog_level(fields: tuple[str, ...], level: str) -> None:
-    """Refuse a level whose fields are not those of G10, G13 or G14, a level that shares them
-    without being a Grad level (A10: its productions are the anisotropic Gaussian's), and a
-    regularised level (R14: its regularised m, R with the Enskog terms are neither derived nor
-    measured, docs/regularised.md §7)."""
+    """Refuse a level whose fields are not those of G10, G13 or G14, and a level that shares
+    them without being a Grad level (A10: its productions are the anisotropic Gaussian's).
+    The regularised level R14 (G14's fields and Grad distribution; the regularisation changes
+    only the fluxes m, R, Y of the Boltzmann part) takes G14's Enskog terms unchanged
+    (docs/enskog.md §6)."""
     from ..levels import get_level
 
     if get_level(level).family != "grad":
@@ -70,10 +71,6 @@ def check_enskog_level(fields: tuple[str, ...], level: str) -> None:
     if tuple(fields) not in ENSKOG_LAYOUTS:
         raise CaseFileError(f"model.enskog = true needs the fields of G10, G13 or G14 (rho, u, "
                             f"P, q, alpha2); level {level!r} has {tuple(fields)}")
-    if get_level(level).options.get("regularised", False):
-        raise CaseFileError(f"model.enskog = true is not available for the regularised level "
-                            f"{level!r} (Enskog terms with regularised moments are not derived "
-                            f"yet); use level G14 with enskog, or {level!r} without")
 
 
 @njit(cache=True, nogil=True)
