@@ -38,7 +38,9 @@ ratios at phi != 0.01).
 ``--quick`` is a 10x shorter smoke run written to /tmp; ``--reuse`` prints the table of the
 existing CSV without running; ``--moments`` the same table from the Couette moment scheme
 (G14, Boltzmann level and Enskog terms at ``g0 = 1``, or ``--g0``, at ``--phi``; a few
-seconds); ``--figure`` draws
+seconds); ``--levels`` the Enskog changes of G14 and R14 (g0 = 1, constant and local
+Carnahan–Starling g0) against the stored particle runs at phi = 0.01 and 0.05;
+``--figure`` draws
 ``docs/figures/dsmc_couette_enskog.png`` from the stored profiles and the moment scheme.
 """
 
@@ -149,6 +151,10 @@ def main(argv=None) -> None:
                     help="print the table of the existing CSV (--out) without running")
     ap.add_argument("--moments", action="store_true",
                     help="the same table from the Couette moment scheme (a few seconds)")
+    ap.add_argument("--levels", action="store_true",
+                    help="G14 and R14 (Boltzmann, Enskog terms at g0 = 1, constant and local "
+                         "Carnahan-Starling g0) against the stored particle runs, phi = 0.01 "
+                         "and 0.05 (under a minute)")
     ap.add_argument("--figure", action="store_true",
                     help="docs/figures/dsmc_couette_enskog.png from the stored profiles CSV "
                          "and the moment scheme (a few seconds)")
@@ -156,6 +162,9 @@ def main(argv=None) -> None:
     if a.figure:
         figure(ROOT / "docs" / "data" / "dsmc_couette_enskog_profiles.csv",
                ROOT / "docs" / "figures" / "dsmc_couette_enskog.png")
+        return
+    if a.levels:
+        levels_vs_esmc()
         return
     if a.moments:
         moments(a.phi, _g0_value(a.g0, 0.01 if a.phi is None else a.phi))
@@ -457,6 +466,110 @@ def moments(phi: float | None = None, g0: float = 1.0) -> None:
     for k, a in res[False].items():
         b = res[True][k]
         print(f"| {k} | {a:.5g} | {b:.5g} | " + (f"{b / a:.4f} |" if a != 0 else "— |"))
+
+
+#: the ratios of :func:`levels_vs_esmc`: (label, numerator, denominator)
+LEVEL_RATIOS = (("Enskog g0 = 1 / Boltzmann", "g0=1", "boltzmann"),
+                ("CS g0 / g0 = 1", "cs", "g0=1"),
+                ("local g0 / CS g0", "local", "cs"))
+LEVEL_KEYS = ("T_star", "mu_star", "mu_star_total", "N1", "wall_slip", "rho_wall_over_n")
+
+
+def _esmc_groups(phi: float) -> dict[str, list[dict]]:
+    """The stored particle runs of the main case at ``phi`` by collision model: Boltzmann
+    DSMC, ESMC at g0 = 1, at the constant Carnahan–Starling g0 and at the local one
+    (``docs/data/dsmc_couette_esmc_g0.csv``; at phi = 0.01 the Boltzmann runs of §8.2 and the
+    g0 = 1 runs of §8.3 from their own CSVs)."""
+    from granhydro.kinetics.enskog_sources import g0_carnahan_starling
+
+    def raw(name):
+        with open(ROOT / "docs" / "data" / name, newline="") as f:
+            return list(csv.DictReader(f))
+
+    rows = [r for r in raw("dsmc_couette_esmc_g0.csv") if abs(float(r["phi"]) - phi) < 1e-12]
+    if abs(phi - 0.01) < 1e-12:
+        rows += [dict(r, enskog="boltzmann", g0="1.0")
+                 for r in raw("dsmc_couette_enskog.csv") if r["enskog"] == "False"]
+        rows += [dict(r, g0="1.0") for r in raw("dsmc_couette_esmc.csv")]
+    cs = g0_carnahan_starling(phi)
+    out: dict[str, list[dict]] = {"boltzmann": [], "g0=1": [], "cs": [], "local": []}
+    for r in rows:
+        if r["enskog"] == "boltzmann":
+            out["boltzmann"].append(r)
+        elif r["g0"] == "local":
+            out["local"].append(r)
+        elif abs(float(r["g0"]) - 1.0) < 1e-12:
+            out["g0=1"].append(r)
+        elif abs(float(r["g0"]) - cs) < 1e-9:
+            out["cs"].append(r)
+    return out
+
+
+def _level_values(level: str, phi: float) -> dict[str, dict[str, float]]:
+    """Centre and wall values (:func:`_centre`, as for the particles) of the Couette moment
+    scheme at ``level``: Boltzmann, Enskog terms at g0 = 1, at the constant Carnahan–Starling
+    g0, at the local Carnahan–Starling g0 (``model.g0 = "local"``)."""
+    import dataclasses
+    import importlib.util
+    from types import SimpleNamespace
+
+    from granhydro.couette.drivers import steady_state
+    from granhydro.kinetics.enskog_sources import g0_carnahan_starling
+
+    spec = importlib.util.spec_from_file_location("mec", ROOT / "cases" / "make_enskog_couette.py")
+    mec = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mec)
+    case = load_case(ROOT / "cases" / "couette_suspension.toml")
+    m0 = dataclasses.replace(case.model, level=level, phi=phi,
+                             H=20.0 * units.mean_free_path(units.number_density(phi)))
+    cs = g0_carnahan_starling(phi)
+    out = {}
+    for name, kw in (("boltzmann", dict(enskog=False, g0=1.0)),
+                     ("g0=1", dict(enskog=True, g0=1.0)), ("cs", dict(enskog=True, g0=cs)),
+                     ("local", dict(enskog=True, g0=cs, g0_local=True))):
+        m = dataclasses.replace(m0, **kw)
+        U = steady_state(m, T_star=case.T_star * (0.01 / phi) ** 2).state
+        F = dict(rho=U[0], u_x=U[1], P_xx=U[3], P_yy=U[4], P_zz=U[5], P_xy=U[6])
+        if m.enskog:
+            pcxy, pcyy = mec.collisional_flux(m, U)
+            z = np.zeros_like(pcxy)
+            F.update(Pc_xx=z, Pc_yy=pcyy, Pc_zz=z, Pc_xy=pcxy)   # x and z rows not available
+        out[name] = _centre(SimpleNamespace(fields=F, y=np.arange(m.N),
+                                            params=dict(H=m.H, phi=m.phi)), 2)
+    return out
+
+
+def levels_vs_esmc(levels=("G14", "R14")) -> None:
+    """``--levels``: the ratios of the Enskog changes (g0 = 1 against Boltzmann, constant
+    Carnahan–Starling g0 against g0 = 1, local against constant g0) of the particles (stored
+    runs; errors combined from the seed scatter) and of the moment levels, at phi = 0.01 and
+    0.05 (docs/enskog.md §8.3, "G14 and R14 against the ESMC")."""
+    def ms(rows, k):
+        x = np.array([float(r[k]) for r in rows])
+        return x.mean(), x.std(ddof=1) / math.sqrt(x.size)
+
+    for phi in (0.01, 0.05):
+        part = _esmc_groups(phi)
+        lev = {L: _level_values(L, phi) for L in levels}
+        print(f"\nphi = {phi:g}: centre values (ESMC: mean ± standard error of the seeds)")
+        print("| quantity | model | particles | " + " | ".join(levels) + " |")
+        print("|---|---|---|" + "---|" * len(levels))
+        for k in LEVEL_KEYS:
+            for name in ("boltzmann", "g0=1", "cs", "local"):
+                m, e = ms(part[name], k)
+                print(f"| {k} | {name} | {m:.5g} ± {e:.2g} (n = {len(part[name])}) | "
+                      + " | ".join(f"{lev[L][name][k]:.5g}" for L in levels) + " |")
+        print(f"\nphi = {phi:g}: ratios")
+        print("| quantity | ratio | particles | " + " | ".join(levels) + " |")
+        print("|---|---|---|" + "---|" * len(levels))
+        for k in LEVEL_KEYS:
+            for lab, a, b in LEVEL_RATIOS:
+                (ma, ea), (mb, eb) = ms(part[a], k), ms(part[b], k)
+                q = ma / mb
+                eq = abs(q) * math.hypot(ea / ma, eb / mb)
+                print(f"| {k} | {lab} | {q:.4f} ± {eq:.4f} | "
+                      + " | ".join(f"{lev[L][a][k] / lev[L][b][k]:.4f}" for L in levels)
+                      + " |", flush=True)
 
 
 def figure(profiles: Path, path: Path) -> None:

@@ -15,7 +15,9 @@ A case file selects the scene and nothing more than it needs::
     g0 = 1.0                # contact pair correlation (> 0); default 1, Carnahan-Starling with
                             # enskog (the DSMC is dilute: 1 with method = "dsmc", except the
                             # ESMC, enskog = "esmc": Carnahan-Starling at the local density,
-                            # g0 = "local", unless a number is given; docs/enskog.md §8.3)
+                            # g0 = "local", unless a number is given; docs/enskog.md §8.3);
+                            # "local" with enskog = true and the moment solvers:
+                            # Carnahan-Starling at each cell's density (§6.2)
     enskog = false          # finite-size (Enskog) terms: moment solvers (docs/enskog.md §6),
                             # Enskog shift in the DSMC (docs/enskog.md §8); with
                             # method = "dsmc" also "shift" (= true) or "esmc": the Enskog
@@ -234,25 +236,34 @@ def _g0(g0, enskog, phi, method: str = "moments") -> float:
     ``granhydro shear --method dsmc``), except the Enskog simulation Monte Carlo
     (``model.enskog = "esmc"``): unset or ``"local"``, its ``g0`` is Carnahan–Starling at the
     local density of the contact point (:func:`dsmc_g0`), and ``model.g0`` holds the value at
-    the mean ``phi``; a number is a constant.  ``"local"`` needs the ESMC."""
+    the mean ``phi``; a number is a constant.  ``"local"`` needs the ESMC or, with the moment
+    solvers, ``model.enskog = true`` (:func:`g0_local`: Carnahan–Starling at each cell's
+    density; ``model.g0`` again holds the value at the mean ``phi``)."""
     esmc = enskog == "esmc" and method == "dsmc"
     if isinstance(g0, str):
         if g0 != "local":
             raise CaseFileError(f"'model.g0' must be a finite number > 0 or \"local\", got "
                                 f"{g0!r}")
-        if not esmc:
-            raise CaseFileError("'model.g0' = \"local\" (Carnahan-Starling at the local density "
-                                "of the contact point) needs 'model.enskog' = \"esmc\" and "
-                                "'solver.method' = \"dsmc\"; give a number otherwise")
+        if not (esmc or g0_local(g0, enskog, method)):
+            raise CaseFileError("'model.g0' = \"local\" (Carnahan-Starling at the local density) "
+                                "needs the Enskog terms: 'model.enskog' = true with the moment "
+                                "solvers, or 'model.enskog' = \"esmc\" with 'solver.method' = "
+                                "\"dsmc\"; give a number otherwise")
     elif g0 is not None:
         if not (math.isfinite(g0) and g0 > 0):
             raise CaseFileError(f"'model.g0' = {g0} must be a finite number > 0 (or \"local\" "
-                                "with 'model.enskog' = \"esmc\")")
+                                "with the Enskog terms: 'model.enskog' = true or \"esmc\")")
         return float(g0)
     if not esmc and (not enskog or method == "dsmc"):
         return 1.0
     phi = float(phi)
     return (1.0 - 0.5 * phi) / (1.0 - phi) ** 3
+
+
+def g0_local(g0, enskog, method: str = "moments") -> bool:
+    """Whether the moment solvers run the local Carnahan–Starling g0 (``model.g0 = "local"``
+    with ``model.enskog = true``; docs/enskog.md §6.2)."""
+    return g0 == "local" and enskog is True and method == "moments"
 
 
 def dsmc_g0(case: "Case") -> float | str:
@@ -307,7 +318,9 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
         model = CouetteModel(level=level, sources=m["sources"], e=float(m["e"]), St=float(St),
                              phi=float(phi),
                              g0=_g0(m["g0"], m["enskog"], phi, c["solver"]["method"]),
-                             enskog=bool(m["enskog"]), geometry=g["kind"], H=H, N=g["N"],
+                             enskog=bool(m["enskog"]),
+                             g0_local=g0_local(m["g0"], m["enskog"], c["solver"]["method"]),
+                             geometry=g["kind"], H=H, N=g["N"],
                              walls=w["kind"], chi=float(w["chi"]), T_w_star=float(w["T_w_star"]),
                              limiter=g["limiter"])
     except CaseFileError:

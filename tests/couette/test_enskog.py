@@ -286,3 +286,76 @@ def test_time_marching_carries_the_enskog_terms():
     T_star = r.state[3:6].sum(axis=0) / 3 / r.state[0] / units.shear_unit(units.GAMMA_DOT_REDUCED)
     ref = steady_shear(0.9, 10.0, 0.05, g0=1.0, enskog="second")
     np.testing.assert_allclose(T_star, ref.T_star, rtol=1e-8)
+
+
+def _cs(phi):
+    """Carnahan–Starling g0 (closed form)."""
+    return (1 - phi / 2) / (1 - phi) ** 3
+
+
+@pytest.mark.parametrize("level", ["G14", "R14"])
+def test_local_g0_at_a_uniform_density_is_the_constant_g0_of_that_density(level):
+    """model.g0 = "local" (docs/enskog.md §6.2): on a Lees–Edwards cell whose density is
+    uniform at 1.3 times the mean, with every other field perturbed, the rate is that of the
+    constant Carnahan–Starling g0 at phi = 1.3 phi_mean (the scheme with local g0 calls the
+    Boltzmann kernel with the mean-phi g0 and corrects it; the reference takes the other g0
+    throughout, regularised fluxes included), and not that of the mean-phi g0."""
+    phi = 0.05
+    kw = dict(level=level, geometry="uniform_shear", H=20.0, N=16, e=0.9, St=10.0, phi=phi,
+              enskog=True, limiter="central")
+    loc = CouetteScheme(CouetteModel(**kw, g0=_cs(phi), g0_local=True))
+    U = _uniform(loc, steady_shear(0.9, 10.0, phi, model="G14"))
+    U[0] *= 1.3
+    U[3:7] *= 1.3
+    k = 2 * np.pi / loc.model.H
+    for f in range(1, U.shape[0]):
+        amp = 0.05 * (abs(U[f]).max() if f not in (2, 7, 8) else abs(U[4]).max() ** 1.5 / U[0, 0])
+        U[f] = U[f] + amp * (np.sin(k * loc.y + f) + 0.5 * np.cos(2 * k * loc.y - f))
+    V = loc.hybrid(U)
+    R = loc.rate_data(V)
+    ref = CouetteScheme(CouetteModel(**kw, g0=_cs(1.3 * phi))).rate_data(V)
+    mean = CouetteScheme(CouetteModel(**kw, g0=_cs(phi))).rate_data(V)
+    scale = np.abs(ref).max(axis=1)[:, None]
+    scale[0] = 1.0
+    assert np.all(np.abs(R - ref) <= 1e-11 * scale)
+    assert np.abs(mean - ref)[3:].max() > 1e-3 * scale[3:].min()
+
+
+@pytest.mark.parametrize("level", ["G14", "R14"])
+def test_local_g0_keeps_the_total_stresses_uniform_between_maxwell_walls(level):
+    """Dry flow between Maxwell walls with the local g0: steady momentum makes the total
+    shear and normal stresses P_xy + P^c_xy, P_yy + P^c_yy uniform while g0 varies across the
+    channel (denser, cooler walls), and the state differs from the constant-g0 one."""
+    from granhydro.couette.enskog import g0_local
+
+    c = load_case(CASES / "couette_dry_thermal.toml")   # H = 10 lambda, N = 100, e = 0.9
+    phi = 0.05
+    kw = dict(level=level, enskog=True, g0=_cs(phi), phi=phi, H=c.model.H * 0.01 / phi,
+              T_w_star=1000.0 * (0.01 / phi) ** 2)
+    m = dataclasses.replace(c.model, **kw, g0_local=True)
+    U = steady_state(m, T_star=40.0).state
+    Uc = steady_state(dataclasses.replace(c.model, **kw), T_star=40.0).state
+    G = np.array([g0_local(phi * r / m.rho) for r in U[0]])
+    assert np.ptp(G) > 0.01
+    _, th = _terms_g0(m, U)
+    for kin, col in ((U[6], th[0]), (U[4], th[1])):
+        tot = kin + col
+        assert np.ptp(tot) / abs(tot.mean()) < 1e-3
+    assert np.ptp(U[6] + th[0]) / abs(U[6].mean()) < 1e-3 < np.ptp(U[6]) / abs(U[6].mean())
+    assert np.abs(U[4] / Uc[4] - 1).max() > 1e-3   # the local g0 did something
+
+
+def _terms_g0(model, U):
+    """:func:`_terms` with the model's local g0 per padded cell."""
+    from granhydro.couette.enskog import cell_terms_g0, g0_local
+
+    nf, N = U.shape
+    Up = np.empty((nf, N + 4))
+    Up[:, 2:-2] = U
+    lo, hi = model.wall_data()
+    fill_ghosts(Up, model.tag, model.bc[0], model.bc[1], model.shear_shift, lo, hi)
+    G = np.array([g0_local(model.phi / model.rho * r) for r in Up[0]])
+    chi = np.zeros((7, N + 4))
+    th = np.zeros((9, N + 4))
+    cell_terms_g0(Up, model.dy, couette_coefficients(model.e), G, True, chi, th)
+    return chi[:, 2:-2], th[:, 2:-2]

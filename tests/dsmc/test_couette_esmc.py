@@ -435,8 +435,12 @@ def test_case_key_model_g0_with_the_esmc(tmp_path):
     assert dsmc_g0(c) == "local" and c.model.g0 == pytest.approx(_cs(0.01), rel=1e-14)
     assert dsmc_g0(case('enskog = "esmc"\ng0 = 1\n')) == 1.0
     assert dsmc_g0(case("enskog = true\n")) == 1.0
+    # the moment solvers' local g0 (docs/enskog.md §6.2): model.g0 holds the mean-phi value
+    c = case('enskog = true\ng0 = "local"\n', "moments")
+    assert c.model.g0_local and c.model.g0 == pytest.approx(_cs(0.01), rel=1e-14)
+    assert not case('enskog = true\ng0 = 1.2\n', "moments").model.g0_local
     for extra, method in (('g0 = "local"\n', "dsmc"), ('enskog = true\ng0 = "local"\n', "dsmc"),
-                          ('enskog = true\ng0 = "local"\n', "moments"),
+                          ('g0 = "local"\n', "moments"),
                           ('enskog = "esmc"\ng0 = "cs"\n', "dsmc"),
                           ('enskog = "esmc"\ng0 = -1.0\n', "dsmc"),
                           ('enskog = "esmc"\ng0 = inf\n', "dsmc"),

@@ -261,7 +261,8 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
             # the relaxation only provides Newton's start: without the Enskog terms (cheaper,
             # and the start unchanged from the Boltzmann level), which the coarse Newton
             # step below then adds
-            rel = time_march(dataclasses.replace(coarse, enskog=False), t_end=t_relax,
+            rel = time_march(dataclasses.replace(coarse, enskog=False, g0_local=False),
+                             t_end=t_relax,
                              out=None, interval=interval,
                              tolerance=relax_tolerance, T_star=T_star, solver="imex",
                              progress=progress)

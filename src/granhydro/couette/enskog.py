@@ -36,6 +36,16 @@ the kernel on every interior cell and the adjacent ghost cell, ``theta'`` by cen
 differences of the cell values (a face flux ``(theta_i + theta_{i+1})/2`` for momentum, so
 momentum is conserved to round-off in a periodic cell).  Stencil half-width 2, the scheme's.
 
+**Local g0** (``model.g0 = "local"``, docs/enskog.md §6.2): ``phi_rho > 0`` in
+:func:`add_enskog_rate` makes the pair correlation at contact Carnahan–Starling at the local
+volume fraction ``phi = phi_rho rho`` of each (ghost-padded) cell in the Enskog terms, and adds
+``(g0(phi) - g0) J_B`` to the rate, ``J_B`` the Boltzmann production of
+:func:`granhydro.levels._generated.hybrid_source` (linear in g0) and ``g0`` the constant the
+Boltzmann rate :func:`granhydro.couette.kernels.rhs` was called with; for the regularised level
+R14 also the difference of its regularised face fluxes at the face's local g0 and at ``g0``.
+So the total rate is that of a scheme with g0 of the local density everywhere.  The gradient
+of g0 is not kept (it enters the flux at second order in ``sigma d/dy``, one beyond the flux's).
+
 **Walls (open):** at a wall the collisional fluxes continue into the ghost cells (mirror for
 specular walls, extrapolation for Maxwell walls); the particle-wall contact at distance
 ``sigma/2`` and the pairs that straddle the wall face are not modelled.  Reduced units
@@ -49,7 +59,10 @@ from numba import njit
 
 from ..errors import CaseFileError
 from ..kinetics import _enskog_generated as _gen
-from .kernels import fill_ghosts
+from ..levels._generated import hybrid_source
+from ..levels._regularised_generated import REGULARISED, kurtosis_flux, regularised_flux
+from ..levels.tags import level_code
+from .kernels import N_PRODUCTIONS, _slope, fill_ghosts, regularised_rate
 
 #: the evolved-field layouts the Enskog terms are written for (G10, G13, G14)
 _COMMON = ("rho", "u_x", "u_y", "P_xx", "P_yy", "P_zz", "P_xy")
@@ -99,6 +112,19 @@ def _reduced_cells(U, red):
         red[9, a] = U[9, a] if nf >= 10 else 0.0
 
 
+#: volume fraction at which the local Carnahan–Starling g0 is capped (as the ESMC's,
+#: docs/enskog.md §8.3; never reached in the measured states)
+PHI_LOCAL_MAX = 0.6
+
+
+@njit(cache=True, nogil=True)
+def g0_local(phi):
+    """Carnahan–Starling ``(1 - phi/2)/(1 - phi)^3``, ``phi`` capped at :data:`PHI_LOCAL_MAX`."""
+    if phi > PHI_LOCAL_MAX:
+        phi = PHI_LOCAL_MAX
+    return (1.0 - 0.5 * phi) / (1.0 - phi) ** 3
+
+
 @njit(cache=True, nogil=True)
 def cell_terms(U, dy, c, g0, second, chi, theta):
     """Dimensional gradient part of ``chi`` (7) and the flux ``theta_y`` (9) on the padded
@@ -107,7 +133,14 @@ def cell_terms(U, dy, c, g0, second, chi, theta):
     One call of the cell-vectorised kernel
     (:func:`granhydro.kinetics._enskog_generated.couette_kernel_cells`) on all cells, the
     order-0 source terms left out (they are the Boltzmann production, already in the
-    scheme's rate)."""
+    scheme's rate).  ``g0`` a constant (:func:`cell_terms_g0` takes one per cell)."""
+    G = np.full(U.shape[1], g0)
+    cell_terms_g0(U, dy, c, G, second, chi, theta)
+
+
+@njit(cache=True, nogil=True)
+def cell_terms_g0(U, dy, c, G, second, chi, theta):
+    """:func:`cell_terms` with the pair correlation at contact ``G[a]`` of each padded cell."""
     nf, M = U.shape
     red = np.empty((10, M))
     _reduced_cells(U, red)
@@ -139,7 +172,7 @@ def cell_terms(U, dy, c, g0, second, chi, theta):
         rho = red[0, a]
         T = red[1, a]
         sT = np.sqrt(T)
-        K = g0 * rho * rho
+        K = G[a] * rho * rho
         T15 = T * sT
         T2 = T * T
         T25 = T2 * sT
@@ -158,10 +191,55 @@ def cell_terms(U, dy, c, g0, second, chi, theta):
 
 
 @njit(cache=True, nogil=True)
+def _local_g0_boltzmann(U, dy, level, G, g0, e, second, limiter, out):
+    """The local-g0 correction of the Boltzmann rate (module docstring, "Local g0"): add
+    ``(G - g0) J_B`` per cell and, for R14, the difference of the regularised face fluxes at
+    the face's local g0 and at ``g0`` (the reconstruction of
+    :func:`granhydro.couette.kernels.rhs`), to ``out`` (nf, N)."""
+    nf, M = U.shape
+    N = M - 4
+    prod = np.empty(N_PRODUCTIONS)
+    src = np.empty(nf)
+    for i in range(N):
+        a = i + 2
+        hybrid_source(level, U[:, a], 0.0, 0.0, e, 1.0, 1.0, G[a] - g0, second, prod, src)
+        for k in range(3, nf):
+            out[k, i] += src[k]
+    if not REGULARISED[level_code(level)]:
+        return
+    S = np.zeros((nf, M))
+    for a in range(1, N + 3):
+        for k in range(nf):
+            S[k, a] = _slope(U[k, a - 1], U[k, a], U[k, a + 1], limiter)
+    Fd = np.empty((7, N + 1))
+    ub = np.empty(nf)
+    grad = np.empty(nf)
+    v1 = np.empty(6)
+    v0 = np.empty(6)
+    for j in range(N + 1):
+        a = j + 1
+        for k in range(nf):
+            ub[k] = 0.5 * ((U[k, a] + 0.5 * S[k, a]) + (U[k, a + 1] - 0.5 * S[k, a + 1]))
+            grad[k] = (U[k, a + 1] - U[k, a]) / dy
+        gf = 0.5 * (G[a] + G[a + 1])
+        regularised_flux(ub, grad, e, 1.0, 1.0, gf, v1)
+        regularised_flux(ub, grad, e, 1.0, 1.0, g0, v0)
+        for k in range(6):
+            Fd[k, j] = v1[k] - v0[k]
+        Fd[6, j] = (kurtosis_flux(ub, grad, e, 1.0, 1.0, gf)
+                    - kurtosis_flux(ub, grad, e, 1.0, 1.0, g0))
+    for i in range(N):
+        regularised_rate(Fd, i, U[:, i + 2], dy, out)
+
+
+@njit(cache=True, nogil=True)
 def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c, g0,
-                    second, out):
+                    second, phi_rho, e, limiter, out):
     """Add the Enskog terms (module docstring) to the rate ``out`` (nf, N) of the hybrid
-    data ``V`` (nf, N) (:func:`granhydro.couette.kernels.rhs` has the Boltzmann part)."""
+    data ``V`` (nf, N) (:func:`granhydro.couette.kernels.rhs` has the Boltzmann part, with
+    the constant ``g0``).  ``phi_rho = 0``: the constant ``g0``; ``phi_rho > 0``: the local
+    Carnahan–Starling g0 at ``phi = phi_rho rho`` (module docstring; ``e`` and ``limiter``
+    are the Boltzmann rate's, for its correction)."""
     nf, N = V.shape
     U = np.empty((nf, N + 4))
     for i in range(N):
@@ -172,7 +250,14 @@ def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c
     fill_ghosts(U, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi)
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
-    cell_terms(U, dy, c, g0, second, chi, th)
+    G = np.empty(N + 4)
+    if phi_rho > 0.0:
+        for a in range(N + 4):
+            G[a] = g0_local(phi_rho * U[0, a])
+        _local_g0_boltzmann(U, dy, level, G, g0, e, second, limiter, out)
+    else:
+        G[:] = g0
+    cell_terms_g0(U, dy, c, G, second, chi, th)
     h1 = 1.0 / (2.0 * dy)
     dth = np.empty(9)
     for i in range(N):
@@ -214,7 +299,8 @@ def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c
 
 @njit(cache=True, nogil=True)
 def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, c, g0,
-                           second, h, radius, ncol, periodic, offsets, weights, E0, Jb):
+                           second, phi_rho, e, limiter, h, radius, ncol, periodic, offsets,
+                           weights, E0, Jb):
     """Add the coloured finite-difference Jacobian of :func:`add_enskog_rate` at ``V`` to
     ``Jb`` (the layout of :func:`granhydro.couette.newton.banded_jacobian`; ``E0`` the
     Enskog rate at ``V``)."""
@@ -237,7 +323,7 @@ def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, 
                     Vp[k, j] = V[k, j] + offsets[n] * hk
                 Rp[:, :] = 0.0
                 add_enskog_rate(Vp, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, c, g0,
-                                second, Rp)
+                                second, phi_rho, e, limiter, Rp)
                 for a in range(nf):
                     for i in range(N):
                         acc[a, i] += w * Rp[a, i]
@@ -253,5 +339,5 @@ def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, 
                         Jb[i, radius + d, a, k] += acc[a, i] / hk
 
 
-__all__ = ["ENSKOG_LAYOUTS", "add_enskog_rate", "banded_jacobian_enskog", "cell_terms",
-           "check_enskog_level"]
+__all__ = ["ENSKOG_LAYOUTS", "PHI_LOCAL_MAX", "add_enskog_rate", "banded_jacobian_enskog",
+           "cell_terms", "cell_terms_g0", "check_enskog_level", "g0_local"]

@@ -31,7 +31,7 @@ from pde.solvers.base import SolverBase
 from ..errors import ValidityError
 from ..levels._regularised_generated import REGULARISED, kurtosis_rate, rates as regularised_rates
 from ..levels.tags import level_code
-from .enskog import add_enskog_rate
+from .enskog import add_enskog_rate, g0_local
 from .kernels import N_PRODUCTIONS, hybrid_source, max_speed, rhs
 from .state import check_validity, field_dimensions
 
@@ -126,21 +126,34 @@ ENSKOG_DIFFUSION_BOUND = 0.4
 
 
 @njit(cache=True, nogil=True)
-def enskog_dt(V, dy, g0, h_cfl):
+def enskog_dt(V, dy, g0, h_cfl, phi_rho=0.0):
     """Explicit step limit with the Enskog terms (docs/enskog.md §6.1; sigma = m = 1): the
     CFL step ``h_cfl`` of the Boltzmann transport shortened by the speed factor
-    ``1 + ENSKOG_SPEED_BOUND g0 rho``, and at most ``DIFFUSION_NUMBER dy^2 / D_E``."""
+    ``1 + ENSKOG_SPEED_BOUND g0 rho``, and at most ``DIFFUSION_NUMBER dy^2 / D_E``; with
+    ``phi_rho > 0`` each cell's g0 is the local one (:func:`granhydro.couette.enskog.g0_local`
+    at ``phi_rho rho``)."""
     fmax = 1.0
     dmax = 0.0
     for i in range(V.shape[1]):
         rho = V[0, i]
         T = (V[3, i] + V[4, i] + V[5, i]) / (3.0 * rho)
-        fmax = max(fmax, 1.0 + ENSKOG_SPEED_BOUND * g0 * rho)
-        dmax = max(dmax, ENSKOG_DIFFUSION_BOUND * g0 * rho * np.sqrt(max(T, 1e-300)))
+        g = g0_local(phi_rho * rho) if phi_rho > 0.0 else g0
+        fmax = max(fmax, 1.0 + ENSKOG_SPEED_BOUND * g * rho)
+        dmax = max(dmax, ENSKOG_DIFFUSION_BOUND * g * rho * np.sqrt(max(T, 1e-300)))
     h = h_cfl / fmax
     if dmax > 0.0:
         h = min(h, DIFFUSION_NUMBER * dy * dy / dmax)
     return h
+
+
+@njit(cache=True, nogil=True)
+def _smallest_g0(V, g0, phi_rho):
+    """The g0 of R14's diffusion bound: ``g0``, or with the local g0 (``phi_rho > 0``) the
+    smallest of it and the cells' local values (the regularised fluxes scale as 1/g0)."""
+    if phi_rho > 0.0:
+        for i in range(V.shape[1]):
+            g0 = min(g0, g0_local(phi_rho * V[0, i]))
+    return g0
 
 
 @njit(cache=True, nogil=True)
@@ -175,7 +188,8 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
 
     ``enskog``: None (the Boltzmann scheme; the branches below are pruned at compile time,
     so this path neither compiles nor calls the Enskog kernel), or the arguments
-    ``(c, g0, second)`` of :func:`granhydro.couette.enskog.add_enskog_rate` after the
+    ``(c, g0, second, phi_rho, e, limiter)`` of
+    :func:`granhydro.couette.enskog.add_enskog_rate` after the
     boundary data: its terms join the explicit rate ``F`` (not the W-matrix) and the step
     obeys :func:`enskog_dt`.
 
@@ -194,9 +208,12 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
     while t < t_end - 1e-12 * max(1.0, abs(t_end)):
         h = cfl_dt(V, dy, level, cfl)
         if REGULARISED[level_code(level)]:
-            h = min(h, diffusion_dt(V, dy, e, sigma, m, g0))
+            gd = g0
+            if enskog is not None:
+                gd = _smallest_g0(V, g0, enskog[3])
+            h = min(h, diffusion_dt(V, dy, e, sigma, m, gd))
         if enskog is not None:
-            h = enskog_dt(V, dy, enskog[1], h)
+            h = enskog_dt(V, dy, enskog[1], h, enskog[3])
         h = min(h, t_end - t)
         _scales(V, dims, scale)
         w_matrices(V, y, h, level, gamma_gas, inv_tau, e, g0, second, scale, M)
@@ -204,7 +221,7 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
             sigma, m, g0, second, limiter, damping, damping_onset, R)
         if enskog is not None:
             add_enskog_rate(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, enskog[0],
-                            enskog[1], enskog[2], R)
+                            enskog[1], enskog[2], enskog[3], enskog[4], enskog[5], R)
         if not _all_finite(R):
             W[:, :] = V
             return t, steps, 1, h
@@ -216,7 +233,7 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
             sigma, m, g0, second, limiter, damping, damping_onset, R)
         if enskog is not None:
             add_enskog_rate(W, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, enskog[0],
-                            enskog[1], enskog[2], R)
+                            enskog[1], enskog[2], enskog[3], enskog[4], enskog[5], R)
         if not _all_finite(R):
             return t, steps, 2, h
         for k in range(nf):

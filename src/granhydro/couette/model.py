@@ -52,6 +52,10 @@ class CouetteModel:
     enskog : bool
         Finite-size (Enskog) collisional terms: the shift ``sigma k`` between colliding
         centres in the productions and the collisional-transfer fluxes (docs/enskog.md).
+    g0_local : bool
+        With ``enskog``: the pair correlation at contact is Carnahan–Starling at each cell's
+        local volume fraction ``phi rho_cell / rho_mean`` (``g0`` then only sets the constant
+        the Boltzmann kernel is called with; docs/enskog.md §6.2).  Needs ``enskog``.
     limiter : {"none", "minmod", "mc", "central"}
         Reconstruction (``none``: first-order Rusanov; ``central``: unlimited slopes,
         second order and differentiable, used by the steady Newton solver).
@@ -71,6 +75,7 @@ class CouetteModel:
     T_w_star: float = 1.0
     limiter: str = "mc"
     enskog: bool = False
+    g0_local: bool = False
 
     def __post_init__(self) -> None:
         spec = get_level(self.level)
@@ -84,6 +89,9 @@ class CouetteModel:
         check_range("St", self.St, 0.0, None)
         check_range("phi", self.phi, 0.0, 0.5)
         check_range("g0", self.g0, 0.0)
+        if self.g0_local and not self.enskog:
+            raise ParameterError("g0_local (Carnahan-Starling g0 at the local density) acts "
+                                 "through the Enskog terms: it needs enskog = True")
         check_range("H", self.H, 0.0)
         if int(self.N) != self.N or self.N < 4:
             raise ParameterError(f"N = {self.N} must be an integer >= 4")

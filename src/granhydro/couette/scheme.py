@@ -65,8 +65,12 @@ class CouetteScheme:
             from .enskog import check_enskog_level
 
             check_enskog_level(model.fields, model.level)
+            # phi per unit density for the local g0 (0: the constant model.g0), and the
+            # Boltzmann rate's e and limiter for its local-g0 correction
+            phi_rho = model.phi / model.rho if model.g0_local else 0.0
             self.enskog_args = (couette_coefficients(model.e), float(model.g0),
-                                model.sources == "second")
+                                model.sources == "second", float(phi_rho), float(model.e),
+                                self._lim)
 
     @property
     def kernel_args(self) -> tuple:
