@@ -357,5 +357,5 @@ def _terms_g0(model, U):
     G = np.array([g0_local(model.phi / model.rho * r) for r in Up[0]])
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
-    cell_terms_g0(Up, model.dy, couette_coefficients(model.e), G, True, chi, th)
+    cell_terms_g0(Up, model.dy, couette_coefficients(model.e), G, True, True, chi, th)
     return chi[:, 2:-2], th[:, 2:-2]

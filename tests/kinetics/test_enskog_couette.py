@@ -196,3 +196,27 @@ def test_couette_terms_are_the_scaled_reduced_kernel(rng):
                                    rtol=1e-13, atol=1e-15)
         np.testing.assert_allclose(th[i], t_red * K * sigma * T[i] ** ((deg_th + 1) / 2),
                                    rtol=1e-13, atol=1e-15)
+
+
+def test_gradient_of_g0_enters_the_flux_as_half_a_density_gradient():
+    """(E3) by direct quadrature with g0 at the pair's midpoint, uniform Grad fields and
+    g0 = 1 + a y: the flux changes by the kernel's first-order density-gradient term at
+    d ln rho = (1/2) d ln g0 (the rule of the local g0, docs/enskog.md §6.2), the momentum
+    flux P^c by nothing, and the source (g0 at the contact point) by nothing."""
+    from granhydro.kinetics.enskog_quadrature import two_point_couette
+
+    def prof(y):
+        return dict(X0)
+
+    lam, a, e = 0.1, 0.6, 0.8
+    # the quadrature is linear in g0: g0 = a y alone gives the change from g0 = 1 to 1 + a y
+    chi, th = two_point_couette(prof, lam, e, g0_profile=lambda y: a * y,
+                                nodes=(6, 7, 24, 6, 12), flux_mu_nodes=3)
+    v = {k: X0[k] for k in ("pxx", "pxy", "pyy", "qx", "qy", "a2")}
+    _, kt0 = _couette(v, e)
+    _, kt1 = _couette(dict(v, d_r=0.5 * a * lam), e)
+    d_ref = kt1 - kt0
+    assert np.abs(d_ref[2:]).max() > 1e-3 * np.abs(kt0[2:]).max()   # a visible change
+    np.testing.assert_allclose(th, d_ref, rtol=0, atol=1e-8 * np.abs(kt0).max())
+    assert np.abs(th[:2]).max() < 1e-12 * np.abs(kt0[:2]).max()
+    assert np.all(chi == 0.0)

@@ -42,9 +42,10 @@ volume fraction ``phi = phi_rho rho`` of each (ghost-padded) cell in the Enskog 
 ``(g0(phi) - g0) J_B`` to the rate, ``J_B`` the Boltzmann production of
 :func:`granhydro.levels._generated.hybrid_source` (linear in g0) and ``g0`` the constant the
 Boltzmann rate :func:`granhydro.couette.kernels.rhs` was called with; for the regularised level
-R14 also the difference of its regularised face fluxes at the face's local g0 and at ``g0``.
-So the total rate is that of a scheme with g0 of the local density everywhere.  The gradient
-of g0 is not kept (it enters the flux at second order in ``sigma d/dy``, one beyond the flux's).
+R14 also the difference of its regularised face fluxes at the face's g0 (the mean of the two
+cells') and at ``g0``.  So the total rate is that of a scheme with g0 of the local density
+everywhere.  The gradient of g0 enters the flux ``theta_y`` at its order, the first
+(:func:`cell_terms_g0`), and the source not at all (g0 at the contact point).
 
 **Walls (open):** at a wall the collisional fluxes continue into the ghost cells (mirror for
 specular walls, extrapolation for Maxwell walls); the particle-wall contact at distance
@@ -135,12 +136,19 @@ def cell_terms(U, dy, c, g0, second, chi, theta):
     order-0 source terms left out (they are the Boltzmann production, already in the
     scheme's rate).  ``g0`` a constant (:func:`cell_terms_g0` takes one per cell)."""
     G = np.full(U.shape[1], g0)
-    cell_terms_g0(U, dy, c, G, second, chi, theta)
+    cell_terms_g0(U, dy, c, G, second, False, chi, theta)
 
 
 @njit(cache=True, nogil=True)
-def cell_terms_g0(U, dy, c, G, second, chi, theta):
-    """:func:`cell_terms` with the pair correlation at contact ``G[a]`` of each padded cell."""
+def cell_terms_g0(U, dy, c, G, second, grad_g0, chi, theta):
+    """:func:`cell_terms` with the pair correlation at contact ``G[a]`` of each padded cell.
+
+    ``grad_g0``: the flux carries the gradient of g0 at its order (first in ``sigma d/dy``):
+    in (E3) g0 sits at the pair's midpoint ``y + mu sigma k_y``, as the density product
+    ``n(y + (mu - 1/2) sigma k_y) n(y + (mu + 1/2) sigma k_y)`` carries ``2 mu sigma k_y
+    d_y ln n``, so its first-order term is the density-gradient term with ``d ln rho`` replaced
+    by ``d ln rho + (1/2) d ln g0`` (docs/enskog.md §6.2); the source (E2), with g0 at the
+    contact point, has none.  A second kernel call supplies that flux."""
     nf, M = U.shape
     red = np.empty((10, M))
     _reduced_cells(U, red)
@@ -167,6 +175,14 @@ def cell_terms_g0(U, dy, c, G, second, chi, theta):
             X[10 + j, i] = (red[4 + j, a + 1] - red[4 + j, a - 1]) * h1
             X[20 + j, i] = (red[4 + j, a + 1] - 2.0 * red[4 + j, a] + red[4 + j, a - 1]) * h2
     _gen.couette_kernel_cells(X, c, 2, second, second, False, out)
+    if grad_g0:
+        out2 = np.empty((16, n))
+        for a in range(1, M - 1):
+            X[6, a - 1] += 0.5 * (G[a + 1] - G[a - 1]) * h1 / G[a]
+        _gen.couette_kernel_cells(X, c, 2, second, second, False, out2)
+        for j in range(7, 16):
+            for i in range(n):
+                out[j, i] = out2[j, i]
     for a in range(1, M - 1):
         i = a - 1
         rho = red[0, a]
@@ -257,7 +273,7 @@ def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c
         _local_g0_boltzmann(U, dy, level, G, g0, e, second, limiter, out)
     else:
         G[:] = g0
-    cell_terms_g0(U, dy, c, G, second, chi, th)
+    cell_terms_g0(U, dy, c, G, second, phi_rho > 0.0, chi, th)
     h1 = 1.0 / (2.0 * dy)
     dth = np.empty(9)
     for i in range(N):

@@ -329,7 +329,7 @@ def _grad_state(fields: dict) -> tuple:
 
 
 def two_point_couette(profile, lam: float, e: float, *, nodes=(6, 7, 28, 8, 16),
-                      flux_mu_nodes: int = 4) -> tuple[np.ndarray, np.ndarray]:
+                      flux_mu_nodes: int = 4, g0_profile=None) -> tuple[np.ndarray, np.ndarray]:
     """Couette source (E2) and y-flux (E3) by direct quadrature between two Grad distributions.
 
     Parameters
@@ -345,6 +345,9 @@ def two_point_couette(profile, lam: float, e: float, *, nodes=(6, 7, 28, 8, 16),
         Restitution.
     nodes : tuple
         ``(G, h, v, k_theta, k_phi)``.
+    g0_profile : callable, optional
+        ``g0(y)/g0(0)``, the pair correlation at the pair's midpoint (the contact point: ``0``
+        for the source, ``mu lam k_y`` for the flux); default 1 everywhere.
 
     Returns
     -------
@@ -379,15 +382,17 @@ def two_point_couette(profile, lam: float, e: float, *, nodes=(6, 7, 28, 8, 16),
             s2 = _grad_state(profile(0.5 * lam * k[1]))
             acc = np.zeros(10)
             _pair_kernel(k, *s1, *s2, beta, 0, xG, wG, xh, wh, tv, wv, acc)
-            chi += 0.5 * wk * acc
+            chi += 0.5 * wk * acc * (1.0 if g0_profile is None else g0_profile(0.0))
             # flux: -∫dk k_y ∫_0^1/2 dmu, one-sided change of particle 1
             for mu, w_mu in zip(mus, wms):
                 s1 = _grad_state(profile((mu - 0.5) * lam * k[1]))
                 s2 = _grad_state(profile((mu + 0.5) * lam * k[1]))
                 acc = np.zeros(10)
                 _pair_kernel(k, *s1, *s2, beta, 1, xG, wG, xh, wh, tv, wv, acc)
-                th -= wk * w_mu * k[1] * acc
-                thC -= wk * w_mu * k[1] * _momentum_one_sided(k, s1, s2, beta, xG, wG, xh, wh, tv, wv)
+                gm = 1.0 if g0_profile is None else g0_profile(mu * lam * k[1])
+                th -= gm * wk * w_mu * k[1] * acc
+                thC -= gm * wk * w_mu * k[1] * _momentum_one_sided(k, s1, s2, beta, xG, wG, xh,
+                                                                   wh, tv, wv)
     sel = [0, 1, 3, 5, 6, 7, 9]
     return chi[sel], np.concatenate([thC, th[sel]])
 
