@@ -32,13 +32,16 @@ def _uniform(scheme, st):
     return U
 
 
-def test_imex_relaxation_is_the_steady_newton_solution():
+@pytest.mark.parametrize("g0_local", [False, True])
+def test_imex_relaxation_is_the_steady_newton_solution(g0_local):
     """Maxwell walls (a non-uniform flow: every gradient term acts), G14, phi = 0.05: the IMEX
     relaxation and Newton (same N, central reconstruction, no grid-scale damping: the same
-    discrete equations) agree to 1e-7; the Enskog terms move the state by far more."""
+    discrete equations) agree to 1e-7; the Enskog terms move the state by far more.  Also
+    with the local g0 (docs/enskog.md §6.2), whose correction of the Boltzmann rate the IMEX
+    carries in its explicit rate."""
     kw = dict(level="G14", geometry="couette", walls="maxwell", H=40.0, N=16, e=0.8, St=10.0,
               phi=0.05, g0=1.2, T_w_star=50.0, limiter="central")
-    m = CouetteModel(**kw, enskog=True)
+    m = CouetteModel(**kw, enskog=True, g0_local=g0_local)
     r = time_march(m, t_end=400.0, interval=10.0, T_star=50.0, solver="imex", tolerance=1e-10)
     assert r.stop_reason.startswith("steady")
     newton = newton_steady(m, initial_primitive(m, 50.0), tolerance=1e-12, dtau0=0.1,
