@@ -155,6 +155,8 @@ def main(argv=None) -> None:
                     help="G14 and R14 (Boltzmann, Enskog terms at g0 = 1, constant and local "
                          "Carnahan-Starling g0) against the stored particle runs, phi = 0.01 "
                          "and 0.05 (under a minute)")
+    ap.add_argument("--cells", type=int, default=None,
+                    help="--levels: the moment scheme's number of cells (default 200)")
     ap.add_argument("--figure", action="store_true",
                     help="docs/figures/dsmc_couette_enskog.png from the stored profiles CSV "
                          "and the moment scheme (a few seconds)")
@@ -164,7 +166,7 @@ def main(argv=None) -> None:
                ROOT / "docs" / "figures" / "dsmc_couette_enskog.png")
         return
     if a.levels:
-        levels_vs_esmc()
+        levels_vs_esmc(N=a.cells)
         return
     if a.moments:
         moments(a.phi, _g0_value(a.g0, 0.01 if a.phi is None else a.phi))
@@ -505,7 +507,7 @@ def _esmc_groups(phi: float) -> dict[str, list[dict]]:
     return out
 
 
-def _level_values(level: str, phi: float) -> dict[str, dict[str, float]]:
+def _level_values(level: str, phi: float, N: int | None = None) -> dict[str, dict[str, float]]:
     """Centre and wall values (:func:`_centre`, as for the particles) of the Couette moment
     scheme at ``level``: Boltzmann, Enskog terms at g0 = 1, at the constant Carnahan–Starling
     g0, at the local Carnahan–Starling g0 (``model.g0 = "local"``)."""
@@ -520,7 +522,7 @@ def _level_values(level: str, phi: float) -> dict[str, dict[str, float]]:
     mec = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mec)
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
-    m0 = dataclasses.replace(case.model, level=level, phi=phi,
+    m0 = dataclasses.replace(case.model, level=level, phi=phi, N=N or case.model.N,
                              H=20.0 * units.mean_free_path(units.number_density(phi)))
     cs = g0_carnahan_starling(phi)
     out = {}
@@ -536,21 +538,23 @@ def _level_values(level: str, phi: float) -> dict[str, dict[str, float]]:
             F.update(Pc_xx=z, Pc_yy=pcyy, Pc_zz=z, Pc_xy=pcxy)   # x and z rows not available
         out[name] = _centre(SimpleNamespace(fields=F, y=np.arange(m.N),
                                             params=dict(H=m.H, phi=m.phi)), 2)
+        out[name]["rho_centre_over_n"] = float(U[0, m.N // 2 - 1:m.N // 2 + 1].mean() / m.rho)
     return out
 
 
-def levels_vs_esmc(levels=("G14", "R14")) -> None:
+def levels_vs_esmc(levels=("G14", "R14"), N: int | None = None) -> None:
     """``--levels``: the ratios of the Enskog changes (g0 = 1 against Boltzmann, constant
     Carnahan–Starling g0 against g0 = 1, local against constant g0) of the particles (stored
     runs; errors combined from the seed scatter) and of the moment levels, at phi = 0.01 and
-    0.05 (docs/enskog.md §8.3, "G14 and R14 against the ESMC")."""
+    0.05 (docs/enskog.md §8.3, "G14 and R14 against the ESMC"); ``N`` cells (default the
+    case's 200)."""
     def ms(rows, k):
         x = np.array([float(r[k]) for r in rows])
         return x.mean(), x.std(ddof=1) / math.sqrt(x.size)
 
     for phi in (0.01, 0.05):
         part = _esmc_groups(phi)
-        lev = {L: _level_values(L, phi) for L in levels}
+        lev = {L: _level_values(L, phi, N) for L in levels}
         print(f"\nphi = {phi:g}: centre values (ESMC: mean ± standard error of the seeds)")
         print("| quantity | model | particles | " + " | ".join(levels) + " |")
         print("|---|---|---|" + "---|" * len(levels))
@@ -570,6 +574,10 @@ def levels_vs_esmc(levels=("G14", "R14")) -> None:
                 print(f"| {k} | {lab} | {q:.4f} ± {eq:.4f} | "
                       + " | ".join(f"{lev[L][a][k] / lev[L][b][k]:.4f}" for L in levels)
                       + " |", flush=True)
+        print("centre density / n of the moment levels (Boltzmann, g0 = 1, CS, local): "
+              + "; ".join(f"{L} " + ", ".join(f"{lev[L][nm]['rho_centre_over_n']:.4f}"
+                                                for nm in ("boltzmann", "g0=1", "cs", "local"))
+                          for L in levels))
 
 
 def figure(profiles: Path, path: Path) -> None:
