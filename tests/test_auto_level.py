@@ -258,6 +258,12 @@ def test_auto_with_enskog_escalates_to_the_dilute_dsmc(tmp_path):
 
     _, me = run_auto_with(case, tmp_path / "e.h5", measure, seen)
     assert me.chosen == "DSMC" and seen["g0"] == 1.0
+    # the moment levels' local g0 (docs/enskog.md §6.2): the DSMC rung is dilute as well
+    raw["model"]["g0"] = "local"
+    case = case_from_dict(raw)
+    assert case.model.g0_local
+    _, me = run_auto_with(case, tmp_path / "l.h5", measure, seen)
+    assert me.chosen == "DSMC" and seen["g0"] == 1.0
 
 
 def run_auto_with(case, out, measure, seen):

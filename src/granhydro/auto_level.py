@@ -252,8 +252,9 @@ def run_auto(case, out: str | Path, *, progress=False, measure=None, dsmc=None):
             d = dict(case.dsmc or {})
             T0 = best["T_star"] if best and math.isfinite(best["T_star"]) else case.T_star
             model = case.model
-            if (case.raw.get("model") or {}).get("g0") is None:
-                model = dataclasses.replace(model, g0=1.0)   # the DSMC is dilute (case.py)
+            if (case.raw.get("model") or {}).get("g0") in (None, "local"):
+                # the DSMC is dilute (case.py); "local" is the moment levels' local g0
+                model = dataclasses.replace(model, g0=1.0, g0_local=False)
             path = tmp / f"{DSMC}.h5"
             # warm start from the best moment level's stored profile (its steady solution)
             prof = None
