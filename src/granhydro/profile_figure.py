@@ -27,9 +27,8 @@ import numpy as np
 _EXIT_OS_ERROR = 3
 
 
-def draw_profiles(y: np.ndarray, panels: Sequence[tuple[str, np.ndarray]], title: str,
-                  path: str | os.PathLike) -> None:
-    """Write the PNG of ``panels`` (name, values on ``y``) as a 3 x 3 grid to ``path``."""
+def _empty_figure():
+    """The 3 x 3 grid of axes without data (what the child builds while the parent solves)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -37,14 +36,27 @@ def draw_profiles(y: np.ndarray, panels: Sequence[tuple[str, np.ndarray]], title
     FigureCanvasAgg(fig)
     axes = fig.subplots(3, 3, sharex=True)
     fig.subplots_adjust(left=0.07, right=0.98, bottom=0.07, top=0.91, wspace=0.28, hspace=0.25)
-    for ax, (name, val) in zip(axes.flat, panels):
-        ax.plot(y, val, "-")
-        ax.set_title(name, y=1.0)   # a given height: no search for overlapping tick labels
+    for ax in axes.flat:
         ax.grid(alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("y / sigma")
+    return fig, axes
+
+
+def _fill(fig, axes, y: np.ndarray, panels: Sequence[tuple[str, np.ndarray]], title: str,
+          path: str | os.PathLike) -> None:
+    for ax, (name, val) in zip(axes.flat, panels):
+        ax.plot(y, val, "-")
+        ax.set_title(name, y=1.0)   # a given height: no search for overlapping tick labels
     fig.suptitle(title)
     fig.savefig(path, dpi=90)
+
+
+def draw_profiles(y: np.ndarray, panels: Sequence[tuple[str, np.ndarray]], title: str,
+                  path: str | os.PathLike) -> None:
+    """Write the PNG of ``panels`` (name, values on ``y``) as a 3 x 3 grid to ``path``."""
+    fig, axes = _empty_figure()
+    _fill(fig, axes, y, panels, title, path)
 
 
 class BackgroundFigure:
@@ -108,16 +120,15 @@ class BackgroundFigure:
 
 
 def _serve() -> int:
-    """The child: import matplotlib, then draw the one figure sent on standard input."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401 -- the import
-    from matplotlib.figure import Figure  # noqa: F401 -- is what runs ahead of the parent
-
+    """The child: import matplotlib and build the empty figure, then draw the one figure sent
+    on standard input."""
+    fig, axes = _empty_figure()    # the imports and the axes run ahead of the parent
     data = sys.stdin.buffer.read()
     if not data:   # the parent cancelled
         return 0
     job = pickle.loads(data)
     try:
-        draw_profiles(*job)
+        _fill(fig, axes, *job)
     except OSError as exc:
         print(f"{exc.strerror or exc}: {job[3]}", file=sys.stderr)
         return _EXIT_OS_ERROR
