@@ -48,6 +48,15 @@ _SQRT2PI = np.sqrt(2.0) * np.pi
 #: the uniform-shear state
 CENTRAL_DAMPING = 4.0
 CENTRAL_DAMPING_ONSET = 4.0
+#: the damping fades out towards a Maxwell wall: its speed is multiplied by
+#: ``1 - exp(-(d / (WALL_DAMPING_FADE lambda))^2)``, ``d`` the face's distance from the wall.
+#: The ghost cells of a Maxwell wall extrapolate, so the damping's third differences there
+#: are O(dy^2), not O(dy^3): undamped, that left a wall layer whose slip error shrank like
+#: dy^0.6 (docs/stability.md §6). Specular walls mirror exactly and keep the full damping.
+WALL_DAMPING_FADE = 1.0
+#: regularised moments (outputs of ``regularised_faces``) odd in y: m_yxx, m_yyy, m_yzz,
+#: R_xy, Y_y (m_yxy and R_yy are even)
+REGULARISED_ODD = (0, 1, 2, 4, 6)
 
 
 def stencil_radius(level: int, limiter: int) -> int:
@@ -238,7 +247,12 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
             # amplified F-fold and stall Newton); lambda = m/(sqrt(2) pi rho sigma^2)
             rf = 0.5 * (rl + rr)
             Tf = (uL[3] + uR[3] + uL[4] + uR[4] + uL[5] + uR[5]) / (6.0 * rf)
-            extra = damping * max(0.0, m / (_SQRT2PI * rf * sigma * sigma * dy) - damping_onset)
+            lam_f = m / (_SQRT2PI * rf * sigma * sigma)
+            extra = damping * max(0.0, lam_f / dy - damping_onset)
+            if bc_lo == BC_MAXWELL or bc_hi == BC_MAXWELL:
+                d = (min(j, N - j) if bc_lo == bc_hi else j if bc_lo == BC_MAXWELL
+                     else N - j) * dy / (WALL_DAMPING_FADE * lam_f)
+                extra *= 1.0 - np.exp(-d * d)
             s += extra * SPEED_FACTOR[level_code(level)] * np.sqrt(max(Tf, 0.0))
         fl0 = rl * uL[2]
         fr0 = rr * uR[2]
@@ -273,7 +287,8 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
     tr = np.zeros(nf)
     reg = REGULARISED[level_code(level)]
     if reg:
-        Fr = regularised_faces(U, Ub, dy, e, sigma, m, g0)
+        Fr = regularised_faces(U, Ub, dy, level, bc_lo == BC_MAXWELL, bc_hi == BC_MAXWELL,
+                               e, sigma, m, g0)
     else:
         Fr = np.zeros((7, 1))
     for i in range(N):
@@ -291,23 +306,44 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
 
 
 @njit(cache=True, nogil=True)
-def regularised_faces(U, Ub, dy, e, sigma, m, g0):
+def regularised_faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, e, sigma, m, g0):
     """Regularised moments (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy, Y_y) on every face
     (docs/regularised.md eqs. (R4), (R10)): the face average of the reconstructed states and
-    the two-point gradient of the adjacent cells (ghost cells at walls)."""
+    the two-point gradient of the adjacent cells (ghost cells at specular walls).
+
+    On the face of a Maxwell wall (``maxwell_lo/hi``) the odd moments (m_yxx, m_yyy, m_yzz,
+    R_xy, Y_y) are those of G14's distribution: their regularised parts vanish (a wall
+    condition; docs/regularised.md §3); the even ones (m_yxy, R_yy) take the one-sided
+    second-order gradient of the wall's three inner cells (odd fields: of the wall value and
+    two cells), not the ghost cells', whose extrapolation leaves the wall condition to the
+    grid."""
     nf = U.shape[0]
     nfaces = Ub.shape[1]
+    code = level_code(level)
     Fr = np.empty((7, nfaces))
     grad = np.empty(nf)
     val = np.empty(6)
     for j in range(nfaces):
         a = j + 1
-        for k in range(nf):
-            grad[k] = (U[k, a + 1] - U[k, a]) / dy
+        wall = (j == 0 and maxwell_lo) or (j == nfaces - 1 and maxwell_hi)
+        if wall:
+            i1, i2, i3, sg = (2, 3, 4, 1.0) if j == 0 else (a, a - 1, a - 2, -1.0)
+            for k in range(nf):
+                grad[k] = sg * (-2.0 * U[k, i1] + 3.0 * U[k, i2] - U[k, i3]) / dy
+            for n in range(ODD_INDEX.shape[1]):
+                k = ODD_INDEX[code, n]
+                if k >= 0:  # the face average is the wall value (ghosts reflected about it)
+                    grad[k] = sg * (-8.0 * Ub[k, j] + 9.0 * U[k, i1] - U[k, i2]) / (3.0 * dy)
+        else:
+            for k in range(nf):
+                grad[k] = (U[k, a + 1] - U[k, a]) / dy
         regularised_flux(Ub[:, j], grad, e, sigma, m, g0, val)
         for c in range(6):
             Fr[c, j] = val[c]
         Fr[6, j] = kurtosis_flux(Ub[:, j], grad, e, sigma, m, g0)
+        if wall:
+            for c in REGULARISED_ODD:
+                Fr[c, j] = 0.0
     return Fr
 
 
