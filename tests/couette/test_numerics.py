@@ -258,3 +258,39 @@ def test_numerical_dissipation_does_not_swamp_physical_stress_at_small_knudsen()
         ratios.append(num.max() / np.abs(U[6]).max())
     print("numerical / physical shear stress", ratios)
     assert ratios[0] < 1e-2 and ratios[1] < ratios[0] / 3
+
+
+def _dry_thermal_slips(level, grids):
+    """Upper-wall slip ``u_w - u_x(wall)`` (u_x extrapolated linearly from the two wall
+    cells) of the steady dry thermal-wall case (cases/couette_dry_thermal.toml, H = 10 lambda)
+    on each grid of ``grids``, by Newton from the interpolated previous grid's solution."""
+    from pathlib import Path
+
+    from granhydro.case import load_case
+    from granhydro.couette.drivers import interpolate
+
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / "couette_dry_thermal.toml")
+    m = dataclasses.replace(case.model, level=level, N=grids[0])
+    U = steady_run(m, T_star=case.T_star, refinement_check=False).state
+    slips = []
+    for N in grids:
+        mN = dataclasses.replace(m, N=N, limiter="central")
+        U = solve_steady(mN, interpolate(U, N, False), tolerance=1e-10, dtau0=1e8).state
+        slips.append(mN.wall_velocity - (1.5 * U[1, -1] - 0.5 * U[1, -2]))
+    return np.array(slips)
+
+
+def test_wall_slip_between_thermal_walls_converges_at_second_order():
+    """R14 between Maxwell walls (the well-posed level: Newton reaches every grid): the
+    observed order of the wall slip on N = 384, 768, 1536 (dy = lambda/38 ... lambda/154),
+    ``log2(|s_384 - s_768| / |s_768 - s_1536|)``, is at least 1.4 (measured 1.67). Before the
+    damping faded out at Maxwell walls and the odd regularised moments had a wall condition
+    (kernels.WALL_DAMPING_FADE, kernels.regularised_faces) it was 0.6-0.7 (docs/stability.md
+    §6)."""
+    s = _dry_thermal_slips("R14", (384, 768, 1536))
+    order = np.log2(abs(s[0] - s[1]) / abs(s[1] - s[2]))
+    print("slips", s, "observed order", order)
+    assert order > 1.4
+    # and the converged slip is that of the sequence: the last change is below 2e-4
+    # relative (Richardson: the error of s_1536 about a third of it)
+    assert abs(s[2] - s[1]) < 2e-4 * s[2]
