@@ -13,7 +13,8 @@ iterations and wall time; also the narrow (H = 5 lambda)
 channels of cases/sweep_knudsen_stokes.toml at St = 7 and 20, up to N = 256. Writes
 docs/data/steady_refinement.csv and docs/figures/steady_refinement.png (u_y and P_xx near
 the centre: u_y vanishes in the continuum, so what it shows is discretisation).
-``--quick``: the suspension case at G14 and R14 up to N = 800 only.
+``--quick``: the suspension case at G14 and R14 up to N = 800 only. ``--dry``: the dry
+thermal-wall rows only (G13, G14, R14 up to N = 1536; writes ``steady_refinement_dry.*``).
 """
 
 from __future__ import annotations
@@ -75,16 +76,17 @@ def levels_of(case_name: str, level: str, N: int, H_lambda: float | None = None,
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--dry", action="store_true", help="the dry thermal-wall rows only")
     args = ap.parse_args(argv)
     from granhydro.couette.refinement import refinement_change, transverse_velocity
 
+    dry = [("couette_dry_thermal", lev, 1536) for lev in ("G13", "G14", "R14")]
     runs = ([("couette_suspension", "G14", 800), ("couette_suspension", "R14", 800)]
-            if args.quick else
-            [("couette_suspension", lev, 3200) for lev in ("G13", "G14", "R14")] +
-            [("couette_dry_thermal", lev, 1536) for lev in ("G13", "G14", "R14")])
+            if args.quick else dry if args.dry else
+            [("couette_suspension", lev, 3200) for lev in ("G13", "G14", "R14")] + dry)
     # narrow channels of cases/sweep_knudsen_stokes.toml (H = 5 lambda): slow convergence,
     # not standing waves (u_y shrinks)
-    narrow = [] if args.quick else [("couette_suspension", "G14", 256, 5.0, St)
+    narrow = [] if args.quick or args.dry else [("couette_suspension", "G14", 256, 5.0, St)
                                     for St in (7.0, 20.0)]
     rows = []
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
@@ -133,7 +135,8 @@ def main(argv=None) -> int:
     fig.suptitle("steady solutions of the suspension case near the centre, by grid (u_y = 0 in "
                  "the continuum)")
     fig.tight_layout()
-    name = "steady_refinement_quick" if args.quick else "steady_refinement"
+    name = ("steady_refinement_quick" if args.quick else "steady_refinement_dry" if args.dry
+            else "steady_refinement")
     fig.savefig(ROOT / "docs" / "figures" / f"{name}.png", dpi=90)
     with open(ROOT / "docs" / "data" / f"{name}.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
