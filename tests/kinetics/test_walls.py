@@ -330,3 +330,54 @@ def test_readable_form_equals_derivation(level):
     got, doc = walls.maxwell_conditions(level), readable_conditions(level)
     for k in ("u_y", "n_w", "P_xy", "q_y"):
         assert sp.simplify(got[k] - doc[k]) == 0, k
+
+
+# --- R14's odd regularised moments on a Maxwell wall face ------------------------------------
+_REG_PSI = (lambda x, y, z: y * x * x, lambda x, y, z: y ** 3, lambda x, y, z: y * z * z,
+            lambda x, y, z: (x * x + y * y + z * z) * x * y,
+            lambda x, y, z: (x * x + y * y + z * z) ** 2 * y)
+
+
+@pytest.mark.parametrize("side", (-1, 1))
+def test_regularised_wall_values_by_quadrature(side):
+    """``maxwell_regularised_wall`` (m_yxx, m_yyy, m_yzz, R_xy, Y_y) equals, by the
+    independent quadrature above, the kinetic value (G14's distribution arriving, the Maxwell
+    kernel re-emitting, n_w, P_xy, q_y from G14's conditions) minus the full-range moment of
+    G14's distribution, to 1e-10 of ``rho v^k``, on random states of both walls."""
+    from granhydro.kinetics._walls_generated import maxwell_regularised_wall
+
+    rng = np.random.default_rng(4242 + side)
+    for _ in range(10):
+        st = random_state(rng, "G14")
+        wv = values(st, "G14", side)
+        got = maxwell_regularised_wall(side, st["rho"], st["u_x"], st["P_xx"], st["P_yy"],
+                                       st["P_zz"], st["q_x"], st["alpha2"], st["u_w"],
+                                       st["T_w"], st["chi"])
+        rho = st["rho"]
+        T = (st["P_xx"] + st["P_yy"] + st["P_zz"]) / (3 * rho)
+        p = rho * T
+        Pi = [[st["P_xx"] - p, wv.P_xy, 0.0], [wv.P_xy, st["P_yy"] - p, 0.0],
+              [0.0, 0.0, st["P_zz"] - p]]
+        f = grad_bracket(rho, T, Pi, (st["q_x"], wv.q_y, 0.0), st["alpha2"])
+        s = st["u_x"] - st["u_w"]
+        v = math.sqrt(T) + abs(s) + math.sqrt(st["T_w"])
+        for k, psi in enumerate(_REG_PSI):
+            full = rho * gaussian_moment(lambda x, y, z: psi(x, y, z) * f(x, y, z), T, 0)
+            inc = rho * gaussian_moment(lambda x, y, z: psi(x, y, z) * f(x, y, z), T, side)
+            mirror = rho * gaussian_moment(lambda x, y, z: psi(x, y, z) * f(x, -y, z), T, -side)
+            wall = wv.n_w * gaussian_moment(lambda x, y, z: psi(x - s, y, z), st["T_w"], -side)
+            want = inc + st["chi"] * wall + (1 - st["chi"]) * mirror - full
+            degree = 3 if k < 4 else 5
+            assert got[k] == pytest.approx(want, abs=1e-10 * rho * v ** degree), (k, st)
+
+
+def test_regularised_wall_values_vanish_on_an_equilibrium_wall():
+    """A Maxwellian at the wall's temperature and velocity (no slip) meets a thermal wall: the
+    kinetic and the full-range moments agree, so every regularised part is zero."""
+    from granhydro.kinetics._walls_generated import maxwell_regularised_wall
+
+    for side in (-1, 1):
+        for chi in (0.3, 1.0):
+            got = maxwell_regularised_wall(side, 1.2, 0.4, 1.5, 1.5, 1.5, 0.0, 0.0, 0.4, 1.25,
+                                           chi)
+            assert np.max(np.abs(got)) < 1e-13

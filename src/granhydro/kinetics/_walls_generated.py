@@ -13,6 +13,13 @@ wall.  Inputs are the wall-side even moments in the LAB frame and the wall veloc
 temperature and accommodation; outputs the odd moments at the wall (lab frame; P and q
 are Galilean invariant).  G10 ignores q_x, alpha2 and returns q_y = 0; G13 ignores
 alpha2.  chi = 0 returns the specular values (0, 0, 0).
+
+R14's odd regularised fluxes on a Maxwell wall face (docs/regularised.md §3)::
+
+    m_yxx, m_yyy, m_yzz, R_xy, Y_y = maxwell_regularised_wall(side, rho, u_x, P_xx, P_yy,
+                                                             P_zz, q_x, alpha2, u_w, T_w, chi)
+
+(their regularised parts: kinetic value minus G14's full-range average).
 """
 
 from math import pi, sqrt
@@ -88,5 +95,85 @@ def maxwell_wall_density(level, rho, P_xx, P_yy, P_zz, alpha2, T_w):
     a2 = alpha2 if level == 14 else 0.0
     return maxwell_g14(rho, T, Pi_yy, 0.0, 0.0, a2, T_w, 1.0)[0]
 
+
+@njit(cache=True, nogil=True)
+def maxwell_regularised_g14(rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi):
+    """Lower wall: regularised parts of the odd fluxes of R14, ``(m_yxx, m_yyy, m_yzz, R_xy, Y_y)``
+    on a Maxwell wall face; see walls.regularised_wall_values."""
+    x0 = T**(3/2)
+    x1 = rho*x0
+    x2 = 40*x1
+    x3 = sqrt(T)
+    x4 = s**2
+    x5 = 1/x3
+    x6 = alpha2*x1
+    x7 = 15*x6
+    x8 = 1/(chi - 2)
+    x9 = Pi_yy*x3
+    x10 = x8*x9
+    x11 = 48*x10
+    x12 = x1*x8
+    x13 = 64*x12
+    x14 = T_w*rho
+    x15 = x14*x3
+    x16 = 5*alpha2
+    x17 = x15*x16
+    x18 = rho*x3*x4
+    x19 = alpha2*x12
+    x20 = 24*x19
+    x21 = x18*x8
+    x22 = alpha2*x21
+    x23 = 2*x22
+    x24 = Pi_yy*x5
+    x25 = x24*x4
+    x26 = chi*x25*x8
+    x27 = 4*x26
+    x28 = 8*x8
+    x29 = alpha2*x15
+    x30 = x28*x29
+    x31 = chi*x18*x28
+    x32 = T_w*x24
+    x33 = x32*x8
+    x34 = chi*x33
+    x35 = 16*x34
+    x36 = x15*x8
+    x37 = chi*x36
+    x38 = 32*x37
+    x39 = 40*x3
+    x40 = Pi_xx*x39 + 20*x9
+    x41 = sqrt(2)*chi/sqrt(pi)
+    x42 = (1/80)*x41
+    x43 = chi*x10
+    x44 = chi*x12
+    x45 = chi*x19
+    x46 = q_x*x3
+    x47 = s**3
+    x48 = (1/4)*x24
+    x49 = rho*x3
+    x50 = (1/2)*x49
+    x51 = Pi_yy*x0
+    x52 = T**(5/2)*rho
+    x53 = T_w**2
+    x54 = s**4
+    x55 = x49*x53
+    x56 = x51*x8
+    x57 = x52*x8
+    x58 = 28*T_w
+    x59 = alpha2*x57
+    x60 = 7*x4
+    return (x42*(32*Pi_yy*T_w*x5*x8 + 20*Pi_yy*T_w*x5 + 24*Pi_yy*chi*x3*x8 + 8*Pi_yy*x4*x5*x8 + 20*Pi_yy*x4*x5 + 4*T_w*alpha2*chi*rho*x3*x8 + 64*T_w*rho*x3*x8 + 40*T_w*rho*x3 + 12*alpha2*chi*rho*x0*x8 + alpha2*chi*rho*x3*x4*x8 + 32*chi*rho*x0*x8 + 16*rho*x3*x4*x8 + 40*rho*x3*x4 - x11 - x13 - x16*x18 - x17 - x2 - x20 - x23 - x27 - x30 - x31 - x35 - x38 - x40 - x7), x41*((6/5)*Pi_yy*T_w*x5*x8 + (1/2)*Pi_yy*T_w*x5 + (9/10)*Pi_yy*chi*x3*x8 + (3/10)*Pi_yy*x4*x5*x8 + (3/20)*T_w*alpha2*chi*rho*x3*x8 + (12/5)*T_w*rho*x3*x8 + T_w*rho*x3 + (9/20)*alpha2*chi*rho*x0*x8 + (3/80)*alpha2*chi*rho*x3*x4*x8 - 3/10*alpha2*x36 + (6/5)*chi*rho*x0*x8 - 3/10*chi*x21 + (3/5)*rho*x3*x4*x8 - x1 - 9/5*x10 - 12/5*x12 - 9/10*x19 - 3/40*x22 - 3/20*x26 - 1/8*x29 - 3/5*x34 - 6/5*x37 - 3/8*x6 - 3/2*x9), x42*(20*T_w*x24 + 4*alpha2*x37 + chi*x22 - x11 - x13 + x14*x39 - x17 - x2 - x20 + 16*x21 - x23 + x25*x28 - x27 - x30 - x31 + 32*x33 - x35 + 64*x36 - x38 + x40 + 24*x43 + 32*x44 + 12*x45 - x7), x41*((7/4)*Pi_yy*chi*s*x3*x8 + (3/8)*T_w*alpha2*rho*s*x3 + (7/8)*alpha2*rho*s*x0*x8 + (1/16)*alpha2*rho*x3*x47 + (7/10)*chi*q_x*x3*x8 + (7/2)*chi*rho*s*x0*x8 - 7/2*s*x10 - 7*s*x12 - 3*s*x15 - 3/2*s*x32 - 7/16*s*x45 - 7/5*x46*x8 - 9/5*x46 - x47*x48 - x47*x50), x41*(56*T_w*x12 - 7*T_w*x19 - 14*T_w*x43 + (7/2)*T_w*x45 - 1/16*alpha2*x49*x54 - 45/2*alpha2*x52 - 3/2*alpha2*x55 + 21*chi*x56 + 28*chi*x57 + (21/2)*chi*x59 + x10*x58 + x10*x60 + 14*x12*x4 + 6*x15*x4 - 7/4*x19*x4 + 6*x24*x53 - 3/4*x29*x4 + 3*x32*x4 - 7/2*x4*x43 + (7/8)*x4*x45 - x44*x58 - x44*x60 + x48*x54 + x50*x54 - 12*x51 - 12*x52 + 12*x55 - 42*x56 - 56*x57 - 21*x59))
+
+
+@njit(cache=True, nogil=True)
+def maxwell_regularised_wall(side, rho, u_x, P_xx, P_yy, P_zz, q_x, alpha2, u_w, T_w, chi):
+    """``(m_yxx, m_yyy, m_yzz, R_xy, Y_y)`` (regularised parts) on the face of a Maxwell wall
+    from lab-frame wall-side data; odd in y: the upper wall's change sign."""
+    if side != -1 and side != 1:
+        raise ValueError("side must be -1 (lower wall) or +1 (upper wall)")
+    T, Pi_yy, s = _even_data(rho, u_x, P_xx, P_yy, P_zz, u_w)
+    v = maxwell_regularised_g14(rho, T, P_xx - rho * T, Pi_yy, s, q_x, alpha2, T_w, chi)
+    sgn = -1.0 * side
+    return sgn * v[0], sgn * v[1], sgn * v[2], sgn * v[3], sgn * v[4]
+
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "f817cad494fa0436"
+INPUTS_HASH = "9157bb470d8cbb94"

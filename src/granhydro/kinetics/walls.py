@@ -36,6 +36,14 @@ velocity, so they are Galilean invariant; the wall velocity enters through ``s``
 The upper wall is the mirror image ``y -> -y`` of the lower one: even data unchanged, odd
 results (``u_y, P_xy, q_y``) change sign; :func:`maxwell_conditions` derives both sides
 independently and :func:`generate_wall_source` asserts the mirror relation.
+
+R14's regularised moments (docs/regularised.md §3): the fluxes of the moment set that are odd
+in ``c_y`` -- ``rho<C_y C_x^2>``, ``rho<C_y^3>``, ``rho<C_y C_z^2>``, ``rho<C^2 C_x C_y>``,
+``rho<C^4 C_y>`` -- take on the wall face the value the same kinetic statement gives them
+with G14's distribution for the arriving particles and the wall Maxwellian (``n_w`` from the
+conditions above) for the re-emitted ones.  Their regularised parts, the kinetic value minus
+the full-range average over G14's distribution, are ``-R[psi]``
+(:func:`regularised_wall_values`); they vanish on an equilibrium wall.
 """
 
 from __future__ import annotations
@@ -185,6 +193,47 @@ def maxwell_conditions(level: str, side: int = -1, frame: str = "wall") -> dict[
             "q_y": sp.factor(sp.simplify(sol.get(q_y, sp.Integer(0))))}
 
 
+#: R14's odd regularised moments on a wall face (docs/regularised.md §3), in the order of
+#: ``couette.kernels.REGULARISED_ODD``: psi(C) of the flux each one corrects
+REGULARISED_ODD_MOMENTS = (
+    ("m_yxx", lambda a, b, c: b * a * a),
+    ("m_yyy", lambda a, b, c: b ** 3),
+    ("m_yzz", lambda a, b, c: b * c * c),
+    ("R_xy", lambda a, b, c: (a * a + b * b + c * c) * a * b),
+    ("Y_y", lambda a, b, c: (a * a + b * b + c * c) ** 2 * b),
+)
+_REG_ARGS = ("rho", "T", "Pi_xx", "Pi_yy", "s", "q_x", "alpha2", "T_w", "chi")
+
+
+@lru_cache(maxsize=None)
+def regularised_wall_values(side: int = -1) -> dict[str, sp.Expr]:
+    """Regularised parts of R14's odd fluxes on a Maxwell wall face (module docstring).
+
+    For each ``psi`` of :data:`REGULARISED_ODD_MOMENTS` (peculiar velocity ``C``) the kinetic
+    value ``∫_in psi f + ∫_out psi f_out`` with ``f`` G14's distribution (12) minus the
+    full-range ``∫ psi f``, i.e. ``-R[psi]`` of :func:`balance_residuals`, with ``n_w, P_xy,
+    q_y`` from :func:`maxwell_conditions` (G14).  Expressions in ``rho, T, Pi_xx, Pi_yy, s,
+    q_x, alpha2, T_w, chi``.
+    """
+    if side not in SIDES:
+        raise ParameterError(f"side must be -1 (lower wall) or +1 (upper wall), got {side!r}")
+    f = grad_factor("G14")
+    a, b = _to_frame("peculiar")
+    inc, out = side, -side
+    cond = maxwell_conditions("G14", side, "wall")
+    sol = {n_w: cond["n_w"], P_xy: cond["P_xy"], q_y: cond["q_y"]}
+    res = {}
+    for name, psi in REGULARISED_ODD_MOMENTS:
+        psi_f = psi(Cx + a, Cy, Cz) * f
+        psi_m = psi(Cx + a, -Cy, Cz) * f
+        psi_w = psi(Cx + b, Cy, Cz)
+        r = (rho * _gauss_moment(psi_f, T, 0) - rho * _gauss_moment(psi_f, T, inc)
+             - chi * n_w * _gauss_moment(psi_w, T_w, out)
+             - (1 - chi) * rho * _gauss_moment(psi_m, T, inc))
+        res[name] = sp.expand(-r.subs(sol))
+    return res
+
+
 def frame_independence(level: str) -> dict[str, sp.Expr]:
     """Differences between the conditions derived with peculiar/lab-frame moments and the
     wall-frame ones, and between the upper wall and the mirrored lower wall (all zero)."""
@@ -248,6 +297,13 @@ def generate_wall_source() -> str:
         "temperature and accommodation; outputs the odd moments at the wall (lab frame; P and q",
         "are Galilean invariant).  G10 ignores q_x, alpha2 and returns q_y = 0; G13 ignores",
         "alpha2.  chi = 0 returns the specular values (0, 0, 0).",
+        "",
+        "R14's odd regularised fluxes on a Maxwell wall face (docs/regularised.md §3)::",
+        "",
+        "    m_yxx, m_yyy, m_yzz, R_xy, Y_y = maxwell_regularised_wall(side, rho, u_x, P_xx, P_yy,",
+        "                                                             P_zz, q_x, alpha2, u_w, T_w, chi)",
+        "",
+        "(their regularised parts: kinetic value minus G14's full-range average).",
         '"""',
         "",
         "from math import pi, sqrt",
@@ -290,4 +346,44 @@ def generate_wall_source() -> str:
         "    a2 = alpha2 if level == 14 else 0.0",
         "    return maxwell_g14(rho, T, Pi_yy, 0.0, 0.0, a2, T_w, 1.0)[0]",
     ]
+    body += _regularised_kernel_source()
     return "\n".join(header + body) + "\n"
+
+
+def _regularised_kernel_source() -> list[str]:
+    """``maxwell_regularised_g14`` (lower wall) and the entry ``maxwell_regularised_wall``;
+    checks numerically that the upper wall is the mirror image (odd: sign change)."""
+    lo, up = regularised_wall_values(-1), regularised_wall_values(1)
+    syms = [rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi]
+    for point in ((1.0, 1.3, 0.2, -0.15, 0.4, 0.3, 0.05, 0.9, 0.7),
+                  (0.7, 0.8, -0.1, 0.25, -0.6, -0.2, -0.03, 1.2, 1.0)):
+        at = dict(zip(syms, point))
+        for k in lo:
+            a, b = float(lo[k].evalf(subs=at)), float(up[k].evalf(subs=at))
+            if abs(a + b) > 1e-12 * max(1.0, abs(a)):
+                raise RuntimeError(f"regularised wall value {k}: upper wall is not the mirror "
+                                   f"image of the lower one ({a} vs {b})")
+    exprs = [lo[k] for k, _ in REGULARISED_ODD_MOMENTS]
+    subs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations="basic")
+    pr = printer()
+    names = ", ".join(k for k, _ in REGULARISED_ODD_MOMENTS)
+    lines = ["", "", "@njit(cache=True, nogil=True)",
+             f"def maxwell_regularised_g14({', '.join(_REG_ARGS)}):",
+             f'    """Lower wall: regularised parts of the odd fluxes of R14, ``({names})``',
+             '    on a Maxwell wall face; see walls.regularised_wall_values."""']
+    lines += [f"    {sym} = {pr.doprint(v)}" for sym, v in subs]
+    lines.append(f"    return ({', '.join('0.0' if x == 0 else pr.doprint(x) for x in reduced)})")
+    lines += [
+        "", "",
+        "@njit(cache=True, nogil=True)",
+        "def maxwell_regularised_wall(side, rho, u_x, P_xx, P_yy, P_zz, q_x, alpha2, u_w, T_w, chi):",
+        f'    """``({names})`` (regularised parts) on the face of a Maxwell wall',
+        '    from lab-frame wall-side data; odd in y: the upper wall\'s change sign."""',
+        "    if side != -1 and side != 1:",
+        '        raise ValueError("side must be -1 (lower wall) or +1 (upper wall)")',
+        "    T, Pi_yy, s = _even_data(rho, u_x, P_xx, P_yy, P_zz, u_w)",
+        "    v = maxwell_regularised_g14(rho, T, P_xx - rho * T, Pi_yy, s, q_x, alpha2, T_w, chi)",
+        "    sgn = -1.0 * side",
+        "    return sgn * v[0], sgn * v[1], sgn * v[2], sgn * v[3], sgn * v[4]",
+    ]
+    return lines
