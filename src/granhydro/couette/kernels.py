@@ -29,10 +29,10 @@ import numpy as np
 from numba import njit
 
 from ..geometry import BC_MAXWELL, BC_PERIODIC
+from ..kinetics._walls_generated import maxwell_regularised_wall
 from ..levels._generated import (ODD_INDEX, SPEED_FACTOR, SPEED_PYY_ONLY, cons, hybrid_source,
                                  prim, transport, wall_face)
 from ..levels._regularised_generated import REGULARISED, kurtosis_flux, regularised_flux
-from ..kinetics._walls_generated import maxwell_regularised_wall
 from ..levels.tags import level_code
 
 LIMITER_NONE, LIMITER_MINMOD, LIMITER_MC, LIMITER_CENTRAL = 0, 1, 2, 3
@@ -52,8 +52,8 @@ CENTRAL_DAMPING_ONSET = 4.0
 #: the damping fades out towards a Maxwell wall: its speed is multiplied by
 #: ``1 - exp(-(d / (WALL_DAMPING_FADE lambda))^2)``, ``d`` the face's distance from the wall.
 #: The ghost cells of a Maxwell wall extrapolate, so the damping's third differences there
-#: are O(dy^2), not O(dy^3): undamped, that left a wall layer whose slip error shrank like
-#: dy^0.6 (docs/stability.md §6). Specular walls mirror exactly and keep the full damping.
+#: are O(dy^2), not O(dy^3): at full strength there, the damping left a wall layer whose slip
+#: error shrank like dy^0.6 (docs/stability.md §6). Specular walls mirror exactly and keep the full damping.
 WALL_DAMPING_FADE = 1.0
 #: regularised moments (outputs of ``regularised_faces``) odd in y: m_yxx, m_yyy, m_yzz,
 #: R_xy, Y_y (m_yxy and R_yy are even)
@@ -248,9 +248,9 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
             # amplified F-fold and stall Newton); lambda = m/(sqrt(2) pi rho sigma^2)
             rf = 0.5 * (rl + rr)
             Tf = (uL[3] + uR[3] + uL[4] + uR[4] + uL[5] + uR[5]) / (6.0 * rf)
-            lam_f = m / (_SQRT2PI * rf * sigma * sigma)
-            extra = damping * max(0.0, lam_f / dy - damping_onset)
+            extra = damping * max(0.0, m / (_SQRT2PI * rf * sigma * sigma * dy) - damping_onset)
             if bc_lo == BC_MAXWELL or bc_hi == BC_MAXWELL:
+                lam_f = m / (_SQRT2PI * rf * sigma * sigma)
                 d = (min(j, N - j) if bc_lo == bc_hi else j if bc_lo == BC_MAXWELL
                      else N - j) * dy / (WALL_DAMPING_FADE * lam_f)
                 extra *= 1.0 - np.exp(-d * d)
