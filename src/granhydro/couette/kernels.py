@@ -29,7 +29,6 @@ import numpy as np
 from numba import njit
 
 from ..geometry import BC_MAXWELL, BC_PERIODIC
-from ..kinetics._walls_generated import maxwell_regularised_wall
 from ..levels._generated import (ODD_INDEX, SPEED_FACTOR, SPEED_PYY_ONLY, cons, hybrid_source,
                                  prim, transport, wall_face)
 from ..levels._regularised_generated import REGULARISED, kurtosis_flux, regularised_flux
@@ -289,7 +288,7 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
     reg = REGULARISED[level_code(level)]
     if reg:
         Fr = regularised_faces(U, Ub, dy, level, bc_lo == BC_MAXWELL, bc_hi == BC_MAXWELL,
-                               wall_lo, wall_hi, e, sigma, m, g0)
+                               e, sigma, m, g0)
     else:
         Fr = np.zeros((7, 1))
     for i in range(N):
@@ -307,16 +306,16 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
 
 
 @njit(cache=True, nogil=True)
-def regularised_faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, wall_lo, wall_hi, e, sigma,
-                      m, g0):
+def regularised_faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, e, sigma, m, g0):
     """Regularised moments (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy, Y_y) on every face
     (docs/regularised.md eqs. (R4), (R10)): the face average of the reconstructed states and
     the two-point gradient of the adjacent cells (ghost cells at specular walls).
 
-    On the face of a Maxwell wall (``maxwell_lo/hi``; wall data ``wall_lo/hi`` = (u_w, T_w,
-    chi)) the odd moments (m_yxx, m_yyy, m_yzz, R_xy, Y_y) are the kinetic wall values of
-    :func:`granhydro.kinetics._walls_generated.maxwell_regularised_wall` on the face state (a
-    wall condition; docs/regularised.md §3); the even ones (m_yxy, R_yy) take the one-sided
+    On the face of a Maxwell wall (``maxwell_lo/hi``) the odd moments (m_yxx, m_yyy, m_yzz,
+    R_xy, Y_y) are those of G14's distribution: their regularised parts vanish (a Grad-type
+    wall condition; docs/regularised.md §3: the kinetic values of
+    ``kinetics._walls_generated.maxwell_regularised_wall`` break R14 at low accommodation);
+    the even ones (m_yxy, R_yy) take the one-sided
     second-order gradient of the wall's three inner cells (odd fields: of the wall value and
     two cells), not the ghost cells', whose extrapolation leaves the wall condition to the
     grid."""
@@ -345,12 +344,8 @@ def regularised_faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, wall_lo, wall_hi
             Fr[c, j] = val[c]
         Fr[6, j] = kurtosis_flux(Ub[:, j], grad, e, sigma, m, g0)
         if wall:
-            w = wall_lo if j == 0 else wall_hi
-            u = Ub[:, j]
-            kv = maxwell_regularised_wall(-1 if j == 0 else 1, u[0], u[1], u[3], u[4], u[5],
-                                          u[7], u[9], w[0], w[1], w[2])
-            for n in range(5):
-                Fr[REGULARISED_ODD[n], j] = kv[n]
+            for c in REGULARISED_ODD:
+                Fr[c, j] = 0.0
     return Fr
 
 
