@@ -39,11 +39,13 @@ independently and :func:`generate_wall_source` asserts the mirror relation.
 
 R14's regularised moments (docs/regularised.md §3): the fluxes of the moment set that are odd
 in ``c_y`` -- ``rho<C_y C_x^2>``, ``rho<C_y^3>``, ``rho<C_y C_z^2>``, ``rho<C^2 C_x C_y>``,
-``rho<C^4 C_y>`` -- take on the wall face the value the same kinetic statement gives them
-with G14's distribution for the arriving particles and the wall Maxwellian (``n_w`` from the
-conditions above) for the re-emitted ones.  Their regularised parts, the kinetic value minus
-the full-range average over G14's distribution, are ``-R[psi]``
-(:func:`regularised_wall_values`); they vanish on an equilibrium wall.
+``rho<C^4 C_y>`` -- get a kinetic wall value from the same statement, with G14's
+distribution for the arriving particles and the wall Maxwellian (``n_w`` from the conditions
+above) for the re-emitted ones.  Their regularised parts, the kinetic value minus the
+full-range average over G14's distribution, are ``-R[psi]`` (:func:`regularised_wall_values`);
+they vanish on an equilibrium wall.  The Couette scheme does not use them (it sets these
+parts to zero on a Maxwell wall face: with the kinetic values R14 loses positivity at
+``chi = 0.2``); they are derived and tested for a kinetic wall condition of R14.
 """
 
 from __future__ import annotations
