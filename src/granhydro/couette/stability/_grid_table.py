@@ -9,7 +9,7 @@ interpolation errors at the midpoints of the edges along e and along 1/St.
 from math import nan
 
 #: per level: table.table_key of the kernels and analysis the entries came from
-KEYS = {'A14': 'd753ef00737cbf8b', 'G13': '14259351b1541c62', 'G14': '677881c3e1628525', 'R14': '10669061ab720a2a'}
+KEYS = {'A14': '0c008905567f0638', 'G13': '490ad5a4e03571e5', 'G14': '24444e358085a966', 'R14': '1b9002cafe90b1b7'}
 TABLE = {
     ('G13', 'linear', 'none'): (
       (
