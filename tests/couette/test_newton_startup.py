@@ -96,3 +96,29 @@ def test_steady_path_imports_no_heavy_modules():
     out = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "", out.stdout
+
+
+_IMEX_PROBE = """
+import sys
+from granhydro import lazy_scipy
+lazy_scipy.defer()   # as granhydro run does (py-pde's scipy imports pull in scipy.linalg)
+from granhydro.couette.model import CouetteModel
+from granhydro.couette.drivers import time_march
+H = 5 * CouetteModel().mean_free_path
+s = time_march(CouetteModel(level="G14", geometry="couette", H=H, N=12, e=0.9, St=10.0),
+               t_end=0.5, interval=0.25, T_star=100.0, solver="imex")
+print("scipy.linalg" in sys.modules, "scipy.linalg.cython_lapack" in sys.modules)
+import numpy as np, scipy.linalg
+print(float(scipy.linalg.solve(np.array([[2.0]]), np.array([4.0]))[0]))
+"""
+
+
+def test_imex_path_loads_lapack_without_the_scipy_linalg_package():
+    """IMEX time marching as ``granhydro run`` starts it (whose step solves small systems
+    with LAPACK) runs with only the extension module ``scipy.linalg.cython_lapack`` loaded; a
+    later ``import scipy.linalg`` still gives the real package."""
+    out = subprocess.run([sys.executable, "-c", _IMEX_PROBE], capture_output=True, text=True,
+                         check=True)
+    first, second = out.stdout.strip().splitlines()
+    assert first == "False True", out.stdout
+    assert float(second) == 2.0

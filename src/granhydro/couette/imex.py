@@ -31,9 +31,12 @@ from pde.solvers.base import SolverBase
 from ..errors import ValidityError
 from ..levels._regularised_generated import REGULARISED, kurtosis_rate, rates as regularised_rates
 from ..levels.tags import level_code
+from ._startup import preload_lapack
 from .enskog import add_enskog_rate, g0_local
 from .kernels import N_PRODUCTIONS, hybrid_source, max_speed, rhs
 from .state import check_validity, field_dimensions
+
+preload_lapack()   # the step's np.linalg solves, without the scipy.linalg package (._startup)
 
 _GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
