@@ -22,6 +22,9 @@ A case file selects the scene and nothing more than it needs::
                             # Enskog shift in the DSMC (docs/enskog.md §8); with
                             # method = "dsmc" also "shift" (= true) or "esmc": the Enskog
                             # simulation Monte Carlo (partner at y + sigma k, §8.3)
+    enskog_walls = "contact"  # enskog = true, moment solvers, walls: "contact" (theta_y = 0
+                            # on the wall faces, hard walls) | "continue" (fluxes continued
+                            # into the ghost cells); docs/enskog.md §6, "Walls"
 
     [geometry]
     kind = "couette"        # "couette" (walls at -/+H/2) | "uniform_shear" (Lees–Edwards)
@@ -91,7 +94,7 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
     "model": {"level": ((str,), "G14"), "accuracy": (_NUM, 0.02),
               "sources": ((str,), None), "e": (_NUM, 0.9),
               "St": (_NUM + (str,), "inf"), "phi": (_NUM, 0.01), "g0": (_NUM + (str,), None),
-              "enskog": ((bool, str), False)},
+              "enskog": ((bool, str), False), "enskog_walls": ((str,), None)},
     "geometry": {"kind": ((str,), "couette"), "H_lambda": (_NUM, None), "H_sigma": (_NUM, None),
                  "N": ((int,), 100), "limiter": ((str,), "mc")},
     "walls": {"kind": ((str,), "specular"), "chi": (_NUM, 1.0), "T_w_star": (_NUM, 1.0)},
@@ -301,6 +304,17 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
             raise CaseFileError(f"'model.enskog' = {m['enskog']!r} selects a DSMC collision "
                                 "model: it needs 'solver.method' = \"dsmc\" (moment solvers: "
                                 "true or false)")
+    ewalls = m["enskog_walls"]
+    if ewalls is not None:
+        from .couette.model import ENSKOG_WALLS
+
+        if ewalls not in ENSKOG_WALLS:
+            raise CaseFileError(f"'model.enskog_walls' must be one of {ENSKOG_WALLS}, got "
+                                f"{ewalls!r}")
+        if m["enskog"] is not True or c["solver"]["method"] != "moments":
+            raise CaseFileError("'model.enskog_walls' is the wall treatment of the moment "
+                                "solvers' Enskog terms: it needs 'model.enskog' = true and "
+                                "'solver.method' = \"moments\"")
     from .auto_level import LADDER, check_accuracy, check_case
 
     accuracy = check_accuracy(m["accuracy"])
@@ -324,6 +338,7 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
                              g0=_g0(m["g0"], m["enskog"], phi, c["solver"]["method"]),
                              enskog=bool(m["enskog"]),
                              g0_local=g0_local(m["g0"], m["enskog"], c["solver"]["method"]),
+                             enskog_walls="contact" if ewalls is None else ewalls,
                              geometry=g["kind"], H=H, N=g["N"],
                              walls=w["kind"], chi=float(w["chi"]), T_w_star=float(w["T_w_star"]),
                              limiter=g["limiter"])

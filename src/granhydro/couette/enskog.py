@@ -59,6 +59,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import CaseFileError
+from ..geometry import BC_PERIODIC
 from ..kinetics import _enskog_generated as _gen
 from ..levels._generated import hybrid_source
 from ..levels._regularised_generated import REGULARISED, kurtosis_flux, regularised_flux
@@ -250,12 +251,14 @@ def _local_g0_boltzmann(U, dy, level, G, g0, e, second, limiter, out):
 
 @njit(cache=True, nogil=True)
 def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c, g0,
-                    second, phi_rho, e, limiter, out):
+                    second, phi_rho, e, limiter, contact, out):
     """Add the Enskog terms (module docstring) to the rate ``out`` (nf, N) of the hybrid
     data ``V`` (nf, N) (:func:`granhydro.couette.kernels.rhs` has the Boltzmann part, with
     the constant ``g0``).  ``phi_rho = 0``: the constant ``g0``; ``phi_rho > 0``: the local
     Carnahan–Starling g0 at ``phi = phi_rho rho`` (module docstring; ``e`` and ``limiter``
-    are the Boltzmann rate's, for its correction)."""
+    are the Boltzmann rate's, for its correction).  ``contact`` (walls only): the hard-wall
+    contact, ``theta_y = 0`` on the wall faces (module docstring, "Walls"); else the fluxes
+    continue into the ghost cells."""
     nf, N = V.shape
     U = np.empty((nf, N + 4))
     for i in range(N):
@@ -276,12 +279,27 @@ def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c
     cell_terms_g0(U, dy, c, G, second, phi_rho > 0.0, chi, th)
     h1 = 1.0 / (2.0 * dy)
     dth = np.empty(9)
+    walls = contact and bc_lo != BC_PERIODIC
     for i in range(N):
         a = i + 2
-        dux = (U[1, a + 1] - U[1, a - 1]) * h1
-        duy = (U[2, a + 1] - U[2, a - 1]) * h1
-        for j in range(9):
-            dth[j] = (th[j, a + 1] - th[j, a - 1]) * h1
+        if walls and i == 0:
+            # hard-wall contact: no pair straddles the wall face, theta_y = 0 there; the
+            # inner face keeps (theta_a + theta_a+1)/2, and the work terms take u' from the
+            # cell centre to the inner face (the one that carries a flux): energy exact
+            for j in range(9):
+                dth[j] = (th[j, a] + th[j, a + 1]) * h1
+            dux = (U[1, a + 1] - U[1, a]) * h1
+            duy = (U[2, a + 1] - U[2, a]) * h1
+        elif walls and i == N - 1:
+            for j in range(9):
+                dth[j] = -(th[j, a - 1] + th[j, a]) * h1
+            dux = (U[1, a] - U[1, a - 1]) * h1
+            duy = (U[2, a] - U[2, a - 1]) * h1
+        else:
+            dux = (U[1, a + 1] - U[1, a - 1]) * h1
+            duy = (U[2, a + 1] - U[2, a - 1]) * h1
+            for j in range(9):
+                dth[j] = (th[j, a + 1] - th[j, a - 1]) * h1
         pcxy = th[0, a]
         pcyy = th[1, a]
         out[1, i] -= dth[0]
@@ -315,8 +333,8 @@ def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c
 
 @njit(cache=True, nogil=True)
 def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, c, g0,
-                           second, phi_rho, e, limiter, h, radius, ncol, periodic, offsets,
-                           weights, E0, Jb):
+                           second, phi_rho, e, limiter, contact, h, radius, ncol, periodic,
+                           offsets, weights, E0, Jb):
     """Add the coloured finite-difference Jacobian of :func:`add_enskog_rate` at ``V`` to
     ``Jb`` (the layout of :func:`granhydro.couette.newton.banded_jacobian`; ``E0`` the
     Enskog rate at ``V``)."""
@@ -339,7 +357,7 @@ def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, 
                     Vp[k, j] = V[k, j] + offsets[n] * hk
                 Rp[:, :] = 0.0
                 add_enskog_rate(Vp, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, c, g0,
-                                second, phi_rho, e, limiter, Rp)
+                                second, phi_rho, e, limiter, contact, Rp)
                 for a in range(nf):
                     for i in range(N):
                         acc[a, i] += w * Rp[a, i]

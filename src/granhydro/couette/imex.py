@@ -221,7 +221,8 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
             sigma, m, g0, second, limiter, damping, damping_onset, R)
         if enskog is not None:
             add_enskog_rate(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, enskog[0],
-                            enskog[1], enskog[2], enskog[3], enskog[4], enskog[5], R)
+                            enskog[1], enskog[2], enskog[3], enskog[4], enskog[5], enskog[6],
+                            R)
         if not _all_finite(R):
             W[:, :] = V
             return t, steps, 1, h
@@ -233,7 +234,8 @@ def imex_advance(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_g
             sigma, m, g0, second, limiter, damping, damping_onset, R)
         if enskog is not None:
             add_enskog_rate(W, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, enskog[0],
-                            enskog[1], enskog[2], enskog[3], enskog[4], enskog[5], R)
+                            enskog[1], enskog[2], enskog[3], enskog[4], enskog[5], enskog[6],
+                            R)
         if not _all_finite(R):
             return t, steps, 2, h
         for k in range(nf):

@@ -19,6 +19,8 @@ from ..geometry import Geometry, get_geometry
 from ..levels import LevelSpec, get_level
 
 LIMITERS = {"none": 0, "minmod": 1, "mc": 2, "central": 3}
+#: wall treatments of the Enskog collisional fluxes (docs/enskog.md §6, "Walls")
+ENSKOG_WALLS = ("contact", "continue")
 #: solvers of a 1-D run (granhydro.couette.drivers): "auto" picks by the level
 SOLVERS = ("auto", "rk45", "rk4", "imex", "steady")
 
@@ -56,6 +58,12 @@ class CouetteModel:
         With ``enskog``: the pair correlation at contact is Carnahan–Starling at each cell's
         local volume fraction ``phi rho_cell / rho_mean`` (``g0`` then only sets the constant
         the Boltzmann kernel is called with; docs/enskog.md §6.2).  Needs ``enskog``.
+    enskog_walls : {"contact", "continue"}
+        With ``enskog`` between walls: ``"contact"`` (default) the hard-wall contact, no pair
+        of centres straddles a wall face, so the collisional fluxes ``theta_y`` vanish on the
+        wall faces (the ESMC's excluded-volume walls); ``"continue"`` the fluxes continue into
+        the ghost cells (mirror for specular walls, the ESMC's mirror diagnostic;
+        extrapolation for Maxwell walls), the scheme before (docs/enskog.md §6, "Walls").
     limiter : {"none", "minmod", "mc", "central"}
         Reconstruction (``none``: first-order Rusanov; ``central``: unlimited slopes,
         second order and differentiable, used by the steady Newton solver).
@@ -76,6 +84,7 @@ class CouetteModel:
     limiter: str = "mc"
     enskog: bool = False
     g0_local: bool = False
+    enskog_walls: str = "contact"
 
     def __post_init__(self) -> None:
         spec = get_level(self.level)
@@ -92,6 +101,9 @@ class CouetteModel:
         if self.g0_local and not self.enskog:
             raise ParameterError("g0_local (Carnahan-Starling g0 at the local density) acts "
                                  "through the Enskog terms: it needs enskog = True")
+        if self.enskog_walls not in ENSKOG_WALLS:
+            raise ParameterError(f"enskog_walls must be one of {ENSKOG_WALLS}, got "
+                                 f"{self.enskog_walls!r}")
         check_range("H", self.H, 0.0)
         if int(self.N) != self.N or self.N < 4:
             raise ParameterError(f"N = {self.N} must be an integer >= 4")

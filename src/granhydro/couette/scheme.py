@@ -70,7 +70,7 @@ class CouetteScheme:
             phi_rho = model.phi / model.rho if model.g0_local else 0.0
             self.enskog_args = (couette_coefficients(model.e), float(model.g0),
                                 model.sources == "second", float(phi_rho), float(model.e),
-                                self._lim)
+                                self._lim, model.enskog_walls == "contact")
 
     @property
     def kernel_args(self) -> tuple:
