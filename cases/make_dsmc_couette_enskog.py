@@ -157,6 +157,11 @@ def main(argv=None) -> None:
                          "and 0.05 (under a minute)")
     ap.add_argument("--cells", type=int, default=None,
                     help="--levels: the moment scheme's number of cells (default 200)")
+    ap.add_argument("--enskog-walls", choices=("continue", "contact", "contact_sources",
+                                                "continue_sources"),
+                    default="continue",
+                    help="--levels: the moment scheme's wall treatment of the collisional "
+                         "fluxes (model.enskog_walls; docs/enskog.md §6, \"Walls\")")
     ap.add_argument("--figure", action="store_true",
                     help="docs/figures/dsmc_couette_enskog.png from the stored profiles CSV "
                          "and the moment scheme (a few seconds)")
@@ -166,7 +171,7 @@ def main(argv=None) -> None:
                ROOT / "docs" / "figures" / "dsmc_couette_enskog.png")
         return
     if a.levels:
-        levels_vs_esmc(N=a.cells)
+        levels_vs_esmc(N=a.cells, enskog_walls=a.enskog_walls)
         return
     if a.moments:
         moments(a.phi, _g0_value(a.g0, 0.01 if a.phi is None else a.phi))
@@ -474,7 +479,8 @@ def moments(phi: float | None = None, g0: float = 1.0) -> None:
 LEVEL_RATIOS = (("Enskog g0 = 1 / Boltzmann", "g0=1", "boltzmann"),
                 ("CS g0 / g0 = 1", "cs", "g0=1"),
                 ("local g0 / CS g0", "local", "cs"))
-LEVEL_KEYS = ("T_star", "mu_star", "mu_star_total", "N1", "wall_slip", "rho_wall_over_n")
+LEVEL_KEYS = ("T_star", "mu_star", "mu_star_total", "N1", "wall_slip", "rho_wall_over_n",
+              "P_yy_wall")
 
 
 def _esmc_groups(phi: float) -> dict[str, list[dict]]:
@@ -507,10 +513,14 @@ def _esmc_groups(phi: float) -> dict[str, list[dict]]:
     return out
 
 
-def _level_values(level: str, phi: float, N: int | None = None) -> dict[str, dict[str, float]]:
+def _level_values(level: str, phi: float, N: int | None = None,
+                  enskog_walls: str = "continue") -> dict[str, dict[str, float]]:
     """Centre and wall values (:func:`_centre`, as for the particles) of the Couette moment
     scheme at ``level``: Boltzmann, Enskog terms at g0 = 1, at the constant Carnahan–Starling
-    g0, at the local Carnahan–Starling g0 (``model.g0 = "local"``)."""
+    g0, at the local Carnahan–Starling g0 (``model.g0 = "local"``); ``enskog_walls`` the
+    wall treatment of the collisional fluxes (``model.enskog_walls``).  ``P_yy_wall``: the
+    normal stress on the (specular) walls, the momentum flux through the wall faces (kinetic
+    ``P_yy`` of the wall cell, plus its ``P^c_yy`` with the continued fluxes)."""
     import dataclasses
     import importlib.util
     from types import SimpleNamespace
@@ -523,7 +533,8 @@ def _level_values(level: str, phi: float, N: int | None = None) -> dict[str, dic
     spec.loader.exec_module(mec)
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
     m0 = dataclasses.replace(case.model, level=level, phi=phi, N=N or case.model.N,
-                             H=20.0 * units.mean_free_path(units.number_density(phi)))
+                             H=20.0 * units.mean_free_path(units.number_density(phi)),
+                             enskog_walls=enskog_walls)
     cs = g0_carnahan_starling(phi)
     out = {}
     for name, kw in (("boltzmann", dict(enskog=False, g0=1.0)),
@@ -532,29 +543,35 @@ def _level_values(level: str, phi: float, N: int | None = None) -> dict[str, dic
         m = dataclasses.replace(m0, **kw)
         U = steady_state(m, T_star=case.T_star * (0.01 / phi) ** 2).state
         F = dict(rho=U[0], u_x=U[1], P_xx=U[3], P_yy=U[4], P_zz=U[5], P_xy=U[6])
+        wall = 0.5 * (U[4, 0] + U[4, -1])
         if m.enskog:
             pcxy, pcyy = mec.collisional_flux(m, U)
             z = np.zeros_like(pcxy)
             F.update(Pc_xx=z, Pc_yy=pcyy, Pc_zz=z, Pc_xy=pcxy)   # x and z rows not available
+            if enskog_walls.startswith("continue"):
+                wall += 0.5 * (pcyy[0] + pcyy[-1])
         out[name] = _centre(SimpleNamespace(fields=F, y=np.arange(m.N),
                                             params=dict(H=m.H, phi=m.phi)), 2)
+        out[name]["P_yy_wall"] = float(wall)
         out[name]["rho_centre_over_n"] = float(U[0, m.N // 2 - 1:m.N // 2 + 1].mean() / m.rho)
     return out
 
 
-def levels_vs_esmc(levels=("G14", "R14"), N: int | None = None) -> None:
+def levels_vs_esmc(levels=("G14", "R14"), N: int | None = None,
+                   enskog_walls: str = "continue") -> None:
     """``--levels``: the ratios of the Enskog changes (g0 = 1 against Boltzmann, constant
     Carnahan–Starling g0 against g0 = 1, local against constant g0) of the particles (stored
     runs; errors combined from the seed scatter) and of the moment levels, at phi = 0.01 and
     0.05 (docs/enskog.md §8.3, "G14 and R14 against the ESMC"); ``N`` cells (default the
     case's 200)."""
     def ms(rows, k):
-        x = np.array([float(r[k]) for r in rows])
+        x = np.array([float(r[k]) if r.get(k) not in (None, "") else math.nan for r in rows])
         return x.mean(), x.std(ddof=1) / math.sqrt(x.size)
 
+    print(f"moment scheme: model.enskog_walls = {enskog_walls!r}")
     for phi in (0.01, 0.05):
         part = _esmc_groups(phi)
-        lev = {L: _level_values(L, phi, N) for L in levels}
+        lev = {L: _level_values(L, phi, N, enskog_walls) for L in levels}
         print(f"\nphi = {phi:g}: centre values (ESMC: mean ± standard error of the seeds)")
         print("| quantity | model | particles | " + " | ".join(levels) + " |")
         print("|---|---|---|" + "---|" * len(levels))

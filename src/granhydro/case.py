@@ -22,9 +22,11 @@ A case file selects the scene and nothing more than it needs::
                             # Enskog shift in the DSMC (docs/enskog.md §8); with
                             # method = "dsmc" also "shift" (= true) or "esmc": the Enskog
                             # simulation Monte Carlo (partner at y + sigma k, §8.3)
-    enskog_walls = "contact"  # enskog = true, moment solvers, walls: "contact" (theta_y = 0
-                            # on the wall faces, hard walls) | "continue" (fluxes continued
-                            # into the ghost cells); docs/enskog.md §6, "Walls"
+    enskog_walls = "continue"  # enskog = true, moment solvers: the walls' collisional
+                            # terms, "continue" (fluxes continued into the ghost cells) |
+                            # "contact" (hard walls: no flux through the wall faces) |
+                            # "contact_sources" | "continue_sources" (with the production
+                            # deficit of the cut-off pairs); docs/enskog.md §6, "Walls"
 
     [geometry]
     kind = "couette"        # "couette" (walls at -/+H/2) | "uniform_shear" (Lees–Edwards)
@@ -338,7 +340,7 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
                              g0=_g0(m["g0"], m["enskog"], phi, c["solver"]["method"]),
                              enskog=bool(m["enskog"]),
                              g0_local=g0_local(m["g0"], m["enskog"], c["solver"]["method"]),
-                             enskog_walls="contact" if ewalls is None else ewalls,
+                             enskog_walls="continue" if ewalls is None else ewalls,
                              geometry=g["kind"], H=H, N=g["N"],
                              walls=w["kind"], chi=float(w["chi"]), T_w_star=float(w["T_w_star"]),
                              limiter=g["limiter"])

@@ -250,15 +250,64 @@ def _local_g0_boltzmann(U, dy, level, G, g0, e, second, limiter, out):
 
 
 @njit(cache=True, nogil=True)
+def contact_weight(d):
+    """Share of the collisional flux through a plane at distance ``d`` (in sigma) from a hard
+    wall that survives the wall: pairs of centres across the plane, with the lower centre
+    at ``a`` below it, ``a`` uniform in ``[0, sigma |k_y|]``, exist when ``a <= d``, share
+    ``min(1, d/|k_y|)``; averaged with the weight ``3 k_y^2`` of the collisional pressure of a
+    Maxwellian, ``(3/2) d - d^3/2`` for ``d < 1``, 1 beyond (docs/enskog.md §6, "Walls")."""
+    if d >= 1.0:
+        return 1.0
+    if d <= 0.0:
+        return 0.0
+    return 1.5 * d - 0.5 * d * d * d
+
+
+@njit(cache=True, nogil=True)
+def missing_pair_share(d0, d1):
+    """Mean over ``d`` in ``[d0, d1]`` (distances from a hard wall, in sigma) of the share of
+    the pairs centred at ``d`` that the wall cuts off, ``max(0, 1 - 2 d)`` (a pair with
+    ``|k_y|`` uniform in [0, 1], the isotropic weight, needs ``d >= |k_y|/2``)."""
+    a = min(d0, 0.5)
+    b = min(d1, 0.5)
+    if b <= a:
+        return 0.0
+    return ((b - b * b) - (a - a * a)) / (d1 - d0)
+
+
+@njit(cache=True, nogil=True)
+def _one_sided_sources(U, dy, level, G, e, second, out):
+    """``enskog_walls = "contact_sources"``: remove from the Boltzmann production of each
+    cell within sigma/2 of a wall the share of its pairs the wall cuts off
+    (:func:`missing_pair_share` of the cell, the same share for every moment: the
+    isotropic approximation; docs/enskog.md §6, "Walls")."""
+    nf, M = U.shape
+    N = M - 4
+    prod = np.empty(N_PRODUCTIONS)
+    src = np.empty(nf)
+    for i in range(N):
+        d0 = min(i, N - 1 - i) * dy
+        f = missing_pair_share(d0, d0 + dy)
+        if f == 0.0:
+            continue
+        a = i + 2
+        hybrid_source(level, U[:, a], 0.0, 0.0, e, 1.0, 1.0, G[a], second, prod, src)
+        for k in range(3, nf):
+            out[k, i] -= f * src[k]
+
+
+@njit(cache=True, nogil=True)
 def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c, g0,
                     second, phi_rho, e, limiter, contact, out):
     """Add the Enskog terms (module docstring) to the rate ``out`` (nf, N) of the hybrid
     data ``V`` (nf, N) (:func:`granhydro.couette.kernels.rhs` has the Boltzmann part, with
     the constant ``g0``).  ``phi_rho = 0``: the constant ``g0``; ``phi_rho > 0``: the local
     Carnahan–Starling g0 at ``phi = phi_rho rho`` (module docstring; ``e`` and ``limiter``
-    are the Boltzmann rate's, for its correction).  ``contact`` (walls only): the hard-wall
-    contact, ``theta_y = 0`` on the wall faces (module docstring, "Walls"); else the fluxes
-    continue into the ghost cells."""
+    are the Boltzmann rate's, for its correction).  ``contact`` (walls only; module
+    docstring, "Walls"): 0 the fluxes continue into the ghost cells, 1 the hard-wall contact
+    (the face fluxes times :func:`contact_weight`, 0 on the wall faces), 2 that and the
+    one-sided pairs' deficit of the Boltzmann production (:func:`_one_sided_sources`), 3 the
+    continued fluxes with that deficit."""
     nf, N = V.shape
     U = np.empty((nf, N + 4))
     for i in range(N):
@@ -279,27 +328,30 @@ def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c
     cell_terms_g0(U, dy, c, G, second, phi_rho > 0.0, chi, th)
     h1 = 1.0 / (2.0 * dy)
     dth = np.empty(9)
-    walls = contact and bc_lo != BC_PERIODIC
+    # hard-wall contact: the share of the pairs across each face that no wall cuts off
+    # (1 beyond sigma of the walls, 0 on the wall faces; :func:`contact_weight`)
+    w = np.ones(N + 1)
+    if (contact == 1 or contact == 2) and bc_lo != BC_PERIODIC:
+        for j in range(N + 1):
+            w[j] = contact_weight(min(j, N - j) * dy)
+    if contact >= 2 and bc_lo != BC_PERIODIC:
+        _one_sided_sources(U, dy, level, G, e, second, out)
     for i in range(N):
         a = i + 2
-        if walls and i == 0:
-            # hard-wall contact: no pair straddles the wall face, theta_y = 0 there; the
-            # inner face keeps (theta_a + theta_a+1)/2, and the work terms take u' from the
-            # cell centre to the inner face (the one that carries a flux): energy exact
-            for j in range(9):
-                dth[j] = (th[j, a] + th[j, a + 1]) * h1
-            dux = (U[1, a + 1] - U[1, a]) * h1
-            duy = (U[2, a + 1] - U[2, a]) * h1
-        elif walls and i == N - 1:
-            for j in range(9):
-                dth[j] = -(th[j, a - 1] + th[j, a]) * h1
-            dux = (U[1, a] - U[1, a - 1]) * h1
-            duy = (U[2, a] - U[2, a - 1]) * h1
-        else:
+        wl = w[i]
+        wr = w[i + 1]
+        if wl == 1.0 and wr == 1.0:
             dux = (U[1, a + 1] - U[1, a - 1]) * h1
             duy = (U[2, a + 1] - U[2, a - 1]) * h1
             for j in range(9):
                 dth[j] = (th[j, a + 1] - th[j, a - 1]) * h1
+        else:
+            # face fluxes w (theta_a + theta_a+1)/2, and the work terms with each face's
+            # u jump weighted by its w: the energy stays exact (module docstring, "Walls")
+            for j in range(9):
+                dth[j] = (wr * (th[j, a] + th[j, a + 1]) - wl * (th[j, a - 1] + th[j, a])) * h1
+            dux = (wr * (U[1, a + 1] - U[1, a]) + wl * (U[1, a] - U[1, a - 1])) * h1
+            duy = (wr * (U[2, a + 1] - U[2, a]) + wl * (U[2, a] - U[2, a - 1])) * h1
         pcxy = th[0, a]
         pcyy = th[1, a]
         out[1, i] -= dth[0]
@@ -374,4 +426,4 @@ def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, 
 
 
 __all__ = ["ENSKOG_LAYOUTS", "PHI_LOCAL_MAX", "add_enskog_rate", "banded_jacobian_enskog",
-           "cell_terms", "cell_terms_g0", "check_enskog_level", "g0_local"]
+           "cell_terms", "cell_terms_g0", "check_enskog_level", "contact_weight", "g0_local"]

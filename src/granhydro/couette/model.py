@@ -20,7 +20,7 @@ from ..levels import LevelSpec, get_level
 
 LIMITERS = {"none": 0, "minmod": 1, "mc": 2, "central": 3}
 #: wall treatments of the Enskog collisional fluxes (docs/enskog.md §6, "Walls")
-ENSKOG_WALLS = ("contact", "continue")
+ENSKOG_WALLS = ("continue", "contact", "contact_sources", "continue_sources")
 #: solvers of a 1-D run (granhydro.couette.drivers): "auto" picks by the level
 SOLVERS = ("auto", "rk45", "rk4", "imex", "steady")
 
@@ -58,12 +58,15 @@ class CouetteModel:
         With ``enskog``: the pair correlation at contact is Carnahan–Starling at each cell's
         local volume fraction ``phi rho_cell / rho_mean`` (``g0`` then only sets the constant
         the Boltzmann kernel is called with; docs/enskog.md §6.2).  Needs ``enskog``.
-    enskog_walls : {"contact", "continue"}
-        With ``enskog`` between walls: ``"contact"`` (default) the hard-wall contact, no pair
-        of centres straddles a wall face, so the collisional fluxes ``theta_y`` vanish on the
-        wall faces (the ESMC's excluded-volume walls); ``"continue"`` the fluxes continue into
-        the ghost cells (mirror for specular walls, the ESMC's mirror diagnostic;
-        extrapolation for Maxwell walls), the scheme before (docs/enskog.md §6, "Walls").
+    enskog_walls : {"continue", "contact", "contact_sources", "continue_sources"}
+        With ``enskog`` between walls, the wall treatment of the collisional terms
+        (docs/enskog.md §6, "Walls"): ``"continue"`` (default) the fluxes ``theta_y`` continue
+        into the ghost cells (mirror for specular walls, extrapolation for Maxwell walls);
+        ``"contact"`` the hard-wall contact, no pair of centres straddles a wall face, the face
+        fluxes times the share of their pairs no wall cuts off (0 on the wall faces);
+        ``"contact_sources"`` that and the deficit of the Boltzmann production from the pairs
+        the wall cuts off (isotropic share); ``"continue_sources"`` the continued fluxes with
+        that deficit.  No effect in a Lees–Edwards cell.
     limiter : {"none", "minmod", "mc", "central"}
         Reconstruction (``none``: first-order Rusanov; ``central``: unlimited slopes,
         second order and differentiable, used by the steady Newton solver).
@@ -84,7 +87,7 @@ class CouetteModel:
     limiter: str = "mc"
     enskog: bool = False
     g0_local: bool = False
-    enskog_walls: str = "contact"
+    enskog_walls: str = "continue"
 
     def __post_init__(self) -> None:
         spec = get_level(self.level)

@@ -63,6 +63,7 @@ class CouetteScheme:
         if model.enskog:
             from ..kinetics.enskog_sources import couette_coefficients
             from .enskog import check_enskog_level
+            from .model import ENSKOG_WALLS
 
             check_enskog_level(model.fields, model.level)
             # phi per unit density for the local g0 (0: the constant model.g0), and the
@@ -70,7 +71,7 @@ class CouetteScheme:
             phi_rho = model.phi / model.rho if model.g0_local else 0.0
             self.enskog_args = (couette_coefficients(model.e), float(model.g0),
                                 model.sources == "second", float(phi_rho), float(model.e),
-                                self._lim, model.enskog_walls == "contact")
+                                self._lim, ENSKOG_WALLS.index(model.enskog_walls))
 
     @property
     def kernel_args(self) -> tuple:
