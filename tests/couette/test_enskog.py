@@ -359,3 +359,163 @@ def _terms_g0(model, U):
     th = np.zeros((9, N + 4))
     cell_terms_g0(Up, model.dy, couette_coefficients(model.e), G, True, True, chi, th)
     return chi[:, 2:-2], th[:, 2:-2]
+
+
+# --- the walls' collisional terms (model.enskog_walls; docs/enskog.md §6, "Walls") ----------
+
+def _perturbed_wall_state(walls, e, mode, N=24, H=30.0):
+    """A G14 state between walls with a smooth random perturbation of every field."""
+    m = CouetteModel(level="G14", geometry="couette", walls=walls, H=H, N=N, e=e, St=math.inf,
+                     phi=0.05, g0=1.2, enskog=True, enskog_walls=mode, T_w_star=50.0)
+    s = CouetteScheme(m)
+    U = _uniform(s, steady_shear(e, 10.0, 0.05, g0=1.2))
+    rng = np.random.default_rng(11)
+    k = 2 * np.pi / m.H
+    for f in range(U.shape[0]):
+        amp = 0.05 * (abs(U[f]).max() if f not in (2, 7, 8) else abs(U[4]).max() ** 1.5 / U[0, 0])
+        a, b = rng.normal(size=2)
+        U[f] = U[f] + amp * (a * np.sin(k * s.y) + b * np.cos(2 * k * s.y))
+    return m, s, U
+
+
+@pytest.mark.parametrize("walls", ["specular", "maxwell"])
+@pytest.mark.parametrize("mode, H", [("contact", 30.0), ("contact", 4.0),
+                                     ("contact_sources", 4.0)])
+def test_hard_wall_contact_conserves_mass_momentum_and_energy(walls, mode, H):
+    """No pair of centres straddles a wall face, so the collisional transfer moves no mass,
+    momentum or energy through it: between walls the Enskog terms change the channel's
+    momentum by nothing (to round-off), and in an elastic gas its energy by nothing; with
+    e < 1 the energy changes by the gradient part of the collisional dissipation alone,
+    (1/2) sum chi_aa dy.  The full rate then changes the momentum only through the walls'
+    kinetic stresses (the face values of the wall conditions).  H = 30 has one cell per
+    sigma or more (only the wall faces lose their pairs), H = 4 cells of sigma/6 (the faces
+    within sigma of a wall lose part of theirs).  The continued fluxes do move momentum
+    and energy through Maxwell walls (the ghost cells' collisional stress)."""
+    for e in (1.0, 0.8):
+        m, s, U = _perturbed_wall_state(walls, e, mode, H=H)
+        V = s.hybrid(U)
+        E = s.add_enskog(V, np.zeros_like(V))
+        scale = np.abs(E).max(axis=1)
+        assert np.all(E[0] == 0.0)
+        assert abs(E[1].sum()) < 1e-12 * scale[1] * m.N
+        assert abs(E[2].sum()) < 1e-12 * scale[2] * m.N
+        dE = (U[1] * E[1] + U[2] * E[2] + 0.5 * (E[3] + E[4] + E[5])).sum() * m.dy
+        ref = 0.0
+        if e < 1.0:
+            chi, _ = _terms(m, U)
+            ref = 0.5 * (chi[0] + chi[2] + chi[3]).sum() * m.dy
+            assert abs(ref) > 1e-6 * np.abs(U[1] * E[1]).sum() * m.dy
+        if e == 1.0 or mode == "contact":   # (the production deficit dissipates too)
+            assert abs(dE - ref) < 1e-11 * np.abs(U[1] * E[1]).sum() * m.dy
+        # full rate: the momentum changes by the walls' kinetic stresses only (St = inf)
+        R = s.rate_data(V)
+        Up = np.empty((U.shape[0], m.N + 4))
+        Up[:, 2:-2] = U
+        lo, hi = m.wall_data()
+        fill_ghosts(Up, m.tag, m.bc[0], m.bc[1], m.shear_shift, lo, hi)
+        for row, k in ((1, 6), (2, 4)):
+            f_lo = 0.5 * (Up[k, 1] + Up[k, 2])
+            f_hi = 0.5 * (Up[k, -2] + Up[k, -3])
+            tol = 1e-12 * (np.abs(R[row]).sum() * m.dy + abs(f_lo) + abs(f_hi))
+            assert abs(R[row].sum() * m.dy - (f_lo - f_hi)) < tol
+    m, s, U = _perturbed_wall_state("maxwell", 1.0, "continue", H=H)
+    E = s.add_enskog(s.hybrid(U), np.zeros_like(U))
+    assert abs(E[2].sum()) > 1e-3 * np.abs(E[2]).max()
+
+
+def test_contact_weight_and_missing_pair_share():
+    """The share of the pairs across a plane at distance d from a hard wall, against a
+    Monte Carlo of the pairs (|k_y| with the density 3 k_y^2, the lower centre uniform on the
+    segment), and the mean share of the pairs the wall cuts off per cell, against a
+    quadrature of max(0, 1 - 2 d)."""
+    from granhydro.couette.enskog import contact_weight, missing_pair_share
+
+    rng = np.random.default_rng(5)
+    ky = rng.random(400_000) ** (1.0 / 3.0)            # density 3 k^2 on [0, 1]
+    a = rng.random(ky.size) * ky                       # lower centre's depth below the plane
+    for d in (0.0, 0.1, 0.37, 0.8, 1.0, 2.0):
+        mc = np.mean(a <= d)
+        assert contact_weight(d) == pytest.approx(mc, abs=4e-3)
+    x = np.linspace(0.0, 2.0, 200_001)
+    for d0, d1 in ((0.0, 0.2), (0.1, 0.45), (0.3, 1.3), (0.0, 1.18), (0.6, 0.9)):
+        sel = (x >= d0) & (x <= d1)
+        ref = np.trapezoid(np.maximum(0.0, 1 - 2 * x[sel]), x[sel]) / (d1 - d0)
+        assert missing_pair_share(d0, d1) == pytest.approx(ref, abs=1e-8)
+
+
+@pytest.mark.parametrize("mode", ["contact", "contact_sources", "continue_sources"])
+def test_wall_modes_leave_the_lees_edwards_cell_and_the_boltzmann_scheme_alone(mode):
+    """The wall treatments act at walls only: on a Lees–Edwards cell the Enskog rate is the
+    default's bit for bit, and without the Enskog terms the option changes nothing."""
+    kw = dict(level="G14", geometry="uniform_shear", H=20.0, N=16, e=0.8, St=10.0, phi=0.05,
+              g0=1.2, enskog=True)
+    a = CouetteScheme(CouetteModel(**kw))
+    b = CouetteScheme(CouetteModel(**kw, enskog_walls=mode))
+    U = _uniform(a, steady_shear(0.8, 10.0, 0.05, g0=1.2))
+    U[4] *= 1 + 0.1 * np.cos(2 * np.pi * a.y / 20.0)
+    V = a.hybrid(U)
+    assert np.array_equal(a.rate_data(V), b.rate_data(V))
+    kw.update(enskog=False, geometry="couette", walls="maxwell", T_w_star=50.0)
+    assert CouetteScheme(CouetteModel(**kw, enskog_walls=mode)).enskog_args is None
+
+
+@pytest.mark.parametrize("mode", ["contact", "contact_sources"])
+def test_contact_wall_jacobian_is_the_difference_of_the_rate(mode):
+    """Newton's Enskog Jacobian (coloured differences of the rate) in the wall cells, where
+    the hard-wall face fluxes act, against central differences of the Enskog rate."""
+    kw = dict(level="G14", geometry="couette", walls="maxwell", H=3.0, N=20, e=0.8, St=10.0,
+              phi=0.03, T_w_star=50.0, limiter="central")
+    off = CouetteScheme(CouetteModel(**kw))
+    on = CouetteScheme(CouetteModel(**kw, enskog=True, enskog_walls=mode))
+    U = _uniform(off, steady_shear(0.8, 10.0, 0.03))
+    U[3] *= 1 + 0.1 * np.cos(np.pi * off.y / 3.0)
+    V = off.hybrid(U)
+    sc = np.abs(V).max(axis=1)
+    sc[sc == 0] = sc[4]
+    J_on = jacobian_blocks(on, V, sc)
+    J_off = jacobian_blocks(off, V, sc)
+    for col, k in ((1, 4), (0, 6), (18, 3)):
+        h = 1e-6 * sc[k]
+        Vp, Vm = V.copy(), V.copy()
+        Vp[k, col] += h
+        Vm[k, col] -= h
+        dE = (on.add_enskog(Vp, np.zeros_like(V)) - on.add_enskog(Vm, np.zeros_like(V))) / (2 * h)
+        for d in range(-2, 3):
+            i = col - d
+            if not 0 <= i < off.model.N:
+                continue
+            np.testing.assert_allclose(J_on[i, 2 + d, :, k] - J_off[i, 2 + d, :, k], dE[:, i],
+                                       rtol=1e-5, atol=1e-7 * np.abs(dE).max())
+
+
+@pytest.mark.slow
+def test_hard_wall_stress_is_the_bulk_total_stress_between_maxwell_walls():
+    """Dry flow between Maxwell walls with the hard-wall contact: the wall takes only the
+    kinetic stress (no pair straddles its face), so the kinetic normal and shear stresses on
+    the wall faces (the wall conditions' face values) equal the total stresses
+    P + P^c of the bulk (channel centre), and the kinetic normal stress rises towards the
+    wall by the collisional share (the excluded-volume effect).  With the continued fluxes
+    the wall's stress instead includes the ghost cells' collisional part."""
+    c = load_case(CASES / "couette_dry_thermal.toml")   # H = 10 lambda, N = 100, e = 0.9
+    phi = 0.05
+    res = {}
+    for mode in ("contact", "continue"):
+        m = dataclasses.replace(c.model, level="G14", enskog=True, g0=1.0, phi=phi,
+                                enskog_walls=mode, H=c.model.H * 0.01 / phi,
+                                T_w_star=1000.0 * (0.01 / phi) ** 2)
+        U = steady_state(m, T_star=40.0).state
+        _, th = _terms(m, U)
+        Up = np.empty((U.shape[0], m.N + 4))
+        Up[:, 2:-2] = U
+        lo, hi = m.wall_data()
+        fill_ghosts(Up, m.tag, m.bc[0], m.bc[1], m.shear_shift, lo, hi)
+        c2 = [m.N // 2 - 1, m.N // 2]
+        res[mode] = {k: (0.5 * (Up[k, 1] + Up[k, 2]), 0.5 * (Up[k, -2] + Up[k, -3]),
+                         np.mean(U[k, c2] + th[j, c2]), np.mean(U[k, c2]))
+                     for k, j in ((6, 0), (4, 1))}
+    for k in (6, 4):
+        lo_w, hi_w, tot, kin = res["contact"][k]
+        assert lo_w == pytest.approx(tot, rel=2e-4) and hi_w == pytest.approx(tot, rel=2e-4)
+        assert abs(tot / kin - 1) > 0.05
+        lo_w, _, tot, _ = res["continue"][k]
+        assert abs(lo_w / tot - 1) > 0.05
