@@ -488,7 +488,6 @@ def test_contact_wall_jacobian_is_the_difference_of_the_rate(mode):
                                        rtol=1e-5, atol=1e-7 * np.abs(dE).max())
 
 
-@pytest.mark.slow
 def test_hard_wall_stress_is_the_bulk_total_stress_between_maxwell_walls():
     """Dry flow between Maxwell walls with the hard-wall contact: the wall takes only the
     kinetic stress (no pair straddles its face), so the kinetic normal and shear stresses on
