@@ -518,3 +518,21 @@ def test_hard_wall_stress_is_the_bulk_total_stress_between_maxwell_walls():
         assert abs(tot / kin - 1) > 0.05
         lo_w, _, tot, _ = res["continue"][k]
         assert abs(lo_w / tot - 1) > 0.05
+
+
+def test_enskog_walls_case_key():
+    base = {"model": {"level": "G14", "phi": 0.02, "enskog": True},
+            "geometry": {"kind": "couette", "H_lambda": 4.0, "N": 16}}
+    assert case_from_dict(base).model.enskog_walls == "continue"
+    for mode in ("contact", "contact_sources", "continue_sources"):
+        c = case_from_dict({**base, "model": {**base["model"], "enskog_walls": mode}})
+        assert c.model.enskog_walls == mode
+    with pytest.raises(CaseFileError, match="model.enskog_walls"):
+        case_from_dict({**base, "model": {**base["model"], "enskog_walls": "mirror"}})
+    with pytest.raises(CaseFileError, match="model.enskog_walls"):
+        case_from_dict({**base, "model": {**base["model"], "enskog": False,
+                                          "enskog_walls": "contact"}})
+    with pytest.raises(CaseFileError, match="model.enskog_walls"):
+        case_from_dict({**base, "model": {**base["model"], "enskog": "esmc",
+                                          "enskog_walls": "contact"},
+                        "solver": {"method": "dsmc"}})
