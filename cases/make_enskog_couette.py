@@ -10,11 +10,12 @@ P^c_yy/P_yy at the centre and at the wall cell, and the wall time.
 
     PYTHONPATH=src python cases/make_enskog_couette.py [--wall-sensitivity]
 
-``--wall-sensitivity``: the Enskog rows again with another (equally unmodelled) wall
-treatment of the collisional fluxes -- theta_y of the ghost cells set to that of the wall cell
-(zero gradient) instead of the kernel on the mirrored/extrapolated ghost state -- and the
-relative change of the centre T*, mu* and of the wall cell's P_yy + P^c_yy: a measured size
-of the open wall terms.
+``--wall-sensitivity``: the Enskog rows again with the other wall treatments of the
+collisional terms -- theta_y of the ghost cells set to that of the wall cell (zero gradient),
+and ``model.enskog_walls = "contact"``, ``"contact_sources"``, ``"continue_sources"``
+(docs/enskog.md §6, "Walls") -- as relative changes against the default continuation of the
+centre T*, the centre total shear stress, the wall cell's density and the walls' normal
+stress.
 """
 
 from __future__ import annotations
@@ -93,22 +94,28 @@ def _zero_gradient_enskog(self, W, out):
 
 
 def wall_sensitivity() -> None:
-    """Centre T*, total shear stress and the wall cell's normal stress, two wall treatments."""
+    """Centre T*, total shear stress, the wall cell's density and the walls' normal stress
+    (the momentum flux through the wall faces) of every wall treatment against the default
+    continuation."""
     from granhydro.couette.scheme import CouetteScheme
 
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
-    print("| phi | g0 | dT*/T* centre | d(P_xy + P^c_xy) centre, relative | "
-          "d(P_yy + P^c_yy) wall cell, relative |")
-    print("|---|---|---|---|---|")
+    print("| phi | g0 | walls | dT*/T* centre | d(P_xy + P^c_xy) centre | d rho wall cell | "
+          "d wall normal stress |")
+    print("|---|---|---|---|---|---|---|")
     original = CouetteScheme.add_enskog
     for phi in (0.01, 0.05):
         lam = units.mean_free_path(units.number_density(phi))
         for g0 in (1.0, g0_carnahan_starling(phi)):
-            m = dataclasses.replace(case.model, phi=phi, H=20.0 * lam, enskog=True, g0=g0)
+            m0 = dataclasses.replace(case.model, phi=phi, H=20.0 * lam, enskog=True, g0=g0)
             T0 = case.T_star * (0.01 / phi) ** 2
-            out = []
-            for variant in (original, _zero_gradient_enskog):
-                CouetteScheme.add_enskog = variant
+            out = {}
+            for label in ("continue", "zero gradient", "contact", "contact_sources",
+                          "continue_sources"):
+                m = m0 if label == "zero gradient" else dataclasses.replace(
+                    m0, enskog_walls=label)
+                if label == "zero gradient":
+                    CouetteScheme.add_enskog = _zero_gradient_enskog
                 try:
                     U = steady_state(m, T_star=T0).state
                 finally:
@@ -116,10 +123,17 @@ def wall_sensitivity() -> None:
                 pcxy, pcyy = collisional_flux(m, U)
                 c = [m.N // 2 - 1, m.N // 2]
                 T = U[3:6].sum(axis=0) / 3 / U[0]
-                out.append((T[c].mean(), U[6, c].mean() + pcxy[c].mean(), U[4, 0] + pcyy[0]))
-            (T1, s1, n1), (T2, s2, n2) = out
-            print(f"| {phi:g} | {g0:.4f} | {T2 / T1 - 1:+.2e} | {s2 / s1 - 1:+.2e} | "
-                  f"{n2 / n1 - 1:+.2e} |", flush=True)
+                # specular walls: the wall's normal stress is the wall cell's P_yy, plus its
+                # P^c_yy where the fluxes continue into the (mirrored) ghost cells
+                wall = U[4, 0] + (0.0 if label.startswith("contact") else pcyy[0])
+                out[label] = (T[c].mean(), U[6, c].mean() + pcxy[c].mean(), U[0, 0], wall)
+            ref = out["continue"]
+            for label, v in out.items():
+                if label == "continue":
+                    continue
+                print(f"| {phi:g} | {g0:.4f} | {label} | "
+                      + " | ".join(f"{a / b - 1:+.2e}" for a, b in zip(v, ref)) + " |",
+                      flush=True)
 
 
 def main() -> None:
