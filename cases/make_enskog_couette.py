@@ -30,7 +30,7 @@ import numpy as np
 from granhydro import units
 from granhydro.case import load_case
 from granhydro.couette.drivers import steady_state
-from granhydro.couette.enskog import cell_terms
+from granhydro.couette.enskog import cell_terms, cell_terms_g0, g0_local
 from granhydro.couette.kernels import fill_ghosts
 from granhydro.kinetics.enskog_sources import couette_coefficients, g0_carnahan_starling
 
@@ -46,8 +46,14 @@ def collisional_flux(model, U):
     fill_ghosts(Up, model.tag, model.bc[0], model.bc[1], model.shear_shift, lo, hi)
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
-    cell_terms(Up, model.dy, couette_coefficients(model.e), model.g0,
-               model.sources == "second", chi, th)
+    if model.g0_local:
+        # the local g0 of every padded cell, and its gradient in the flux (docs/enskog.md §6.2)
+        G = np.array([g0_local(model.phi / model.rho * r) for r in Up[0]])
+        cell_terms_g0(Up, model.dy, couette_coefficients(model.e), G,
+                      model.sources == "second", True, chi, th)
+    else:
+        cell_terms(Up, model.dy, couette_coefficients(model.e), model.g0,
+                   model.sources == "second", chi, th)
     return th[0, 2:-2], th[1, 2:-2]
 
 
