@@ -47,10 +47,19 @@ cells') and at ``g0``.  So the total rate is that of a scheme with g0 of the loc
 everywhere.  The gradient of g0 enters the flux ``theta_y`` at its order, the first
 (:func:`cell_terms_g0`), and the source not at all (g0 at the contact point).
 
-**Walls (open):** at a wall the collisional fluxes continue into the ghost cells (mirror for
-specular walls, extrapolation for Maxwell walls); the particle-wall contact at distance
-``sigma/2`` and the pairs that straddle the wall face are not modelled.  Reduced units
-``sigma = m = 1`` (``T = p/rho``).
+**Walls** (``contact`` of :func:`add_enskog_rate`, ``model.enskog_walls``; docs/enskog.md
+§6, "Walls"): the wall faces are the planes the particle centres cannot cross, so no pair of
+centres straddles them and the collisional flux of every moment through a wall face is zero;
+a face at distance ``d < sigma`` keeps the share :func:`contact_weight` of its pairs, a pair
+centred within ``sigma/2`` of a wall is cut off with the share of :func:`missing_pair_share`.
+0 (``"continue"``, default): the fluxes continue into the ghost cells (mirror for specular
+walls, extrapolation for Maxwell walls), the scheme before; 1 (``"contact"``): face fluxes
+``w (theta_i + theta_i+1)/2``, with the work terms ``theta u'`` of a cell next to a face of
+``w < 1`` taking ``u' = [w_R (u_i+1 - u_i) + w_L (u_i - u_i-1)]/(2 dy)``, which keeps the total
+energy exact (the collisional work telescopes over the faces); 2 (``"contact_sources"``): that
+and the Boltzmann production of the cells within ``sigma/2`` reduced by the share of their
+cut-off pairs (isotropic); 3 (``"continue_sources"``): the continued fluxes with that deficit.
+Reduced units ``sigma = m = 1`` (``T = p/rho``).
 """
 
 from __future__ import annotations
