@@ -47,10 +47,19 @@ cells') and at ``g0``.  So the total rate is that of a scheme with g0 of the loc
 everywhere.  The gradient of g0 enters the flux ``theta_y`` at its order, the first
 (:func:`cell_terms_g0`), and the source not at all (g0 at the contact point).
 
-**Walls (open):** at a wall the collisional fluxes continue into the ghost cells (mirror for
-specular walls, extrapolation for Maxwell walls); the particle-wall contact at distance
-``sigma/2`` and the pairs that straddle the wall face are not modelled.  Reduced units
-``sigma = m = 1`` (``T = p/rho``).
+**Walls** (``contact`` of :func:`add_enskog_rate`, ``model.enskog_walls``; docs/enskog.md
+§6, "Walls"): the wall faces are the planes the particle centres cannot cross, so no pair of
+centres straddles them and the collisional flux of every moment through a wall face is zero;
+a face at distance ``d < sigma`` keeps the share :func:`contact_weight` of its pairs, a pair
+centred within ``sigma/2`` of a wall is cut off with the share of :func:`missing_pair_share`.
+0 (``"continue"``, default): the fluxes continue into the ghost cells (mirror for specular
+walls, extrapolation for Maxwell walls), the scheme before; 1 (``"contact"``): face fluxes
+``w (theta_i + theta_i+1)/2``, with the work terms ``theta u'`` of a cell next to a face of
+``w < 1`` taking ``u' = [w_R (u_i+1 - u_i) + w_L (u_i - u_i-1)]/(2 dy)``, which keeps the total
+energy exact (the collisional work telescopes over the faces); 2 (``"contact_sources"``): that
+and the Boltzmann production of the cells within ``sigma/2`` reduced by the share of their
+cut-off pairs (isotropic); 3 (``"continue_sources"``): the continued fluxes with that deficit.
+Reduced units ``sigma = m = 1`` (``T = p/rho``).
 """
 
 from __future__ import annotations
@@ -59,6 +68,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import CaseFileError
+from ..geometry import BC_PERIODIC
 from ..kinetics import _enskog_generated as _gen
 from ..levels._generated import hybrid_source
 from ..levels._regularised_generated import REGULARISED, kurtosis_flux, regularised_flux
@@ -249,13 +259,64 @@ def _local_g0_boltzmann(U, dy, level, G, g0, e, second, limiter, out):
 
 
 @njit(cache=True, nogil=True)
+def contact_weight(d):
+    """Share of the collisional flux through a plane at distance ``d`` (in sigma) from a hard
+    wall that survives the wall: pairs of centres across the plane, with the lower centre
+    at ``a`` below it, ``a`` uniform in ``[0, sigma |k_y|]``, exist when ``a <= d``, share
+    ``min(1, d/|k_y|)``; averaged with the weight ``3 k_y^2`` of the collisional pressure of a
+    Maxwellian, ``(3/2) d - d^3/2`` for ``d < 1``, 1 beyond (docs/enskog.md §6, "Walls")."""
+    if d >= 1.0:
+        return 1.0
+    if d <= 0.0:
+        return 0.0
+    return 1.5 * d - 0.5 * d * d * d
+
+
+@njit(cache=True, nogil=True)
+def missing_pair_share(d0, d1):
+    """Mean over ``d`` in ``[d0, d1]`` (distances from a hard wall, in sigma) of the share of
+    the pairs centred at ``d`` that the wall cuts off, ``max(0, 1 - 2 d)`` (a pair with
+    ``|k_y|`` uniform in [0, 1], the isotropic weight, needs ``d >= |k_y|/2``)."""
+    a = min(d0, 0.5)
+    b = min(d1, 0.5)
+    if b <= a:
+        return 0.0
+    return ((b - b * b) - (a - a * a)) / (d1 - d0)
+
+
+@njit(cache=True, nogil=True)
+def _one_sided_sources(U, dy, level, G, e, second, out):
+    """``enskog_walls = "contact_sources"``: remove from the Boltzmann production of each
+    cell within sigma/2 of a wall the share of its pairs the wall cuts off
+    (:func:`missing_pair_share` of the cell, the same share for every moment: the
+    isotropic approximation; docs/enskog.md §6, "Walls")."""
+    nf, M = U.shape
+    N = M - 4
+    prod = np.empty(N_PRODUCTIONS)
+    src = np.empty(nf)
+    for i in range(N):
+        d0 = min(i, N - 1 - i) * dy
+        f = missing_pair_share(d0, d0 + dy)
+        if f == 0.0:
+            continue
+        a = i + 2
+        hybrid_source(level, U[:, a], 0.0, 0.0, e, 1.0, 1.0, G[a], second, prod, src)
+        for k in range(3, nf):
+            out[k, i] -= f * src[k]
+
+
+@njit(cache=True, nogil=True)
 def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c, g0,
-                    second, phi_rho, e, limiter, out):
+                    second, phi_rho, e, limiter, contact, out):
     """Add the Enskog terms (module docstring) to the rate ``out`` (nf, N) of the hybrid
     data ``V`` (nf, N) (:func:`granhydro.couette.kernels.rhs` has the Boltzmann part, with
     the constant ``g0``).  ``phi_rho = 0``: the constant ``g0``; ``phi_rho > 0``: the local
     Carnahan–Starling g0 at ``phi = phi_rho rho`` (module docstring; ``e`` and ``limiter``
-    are the Boltzmann rate's, for its correction)."""
+    are the Boltzmann rate's, for its correction).  ``contact`` (walls only; module
+    docstring, "Walls"): 0 the fluxes continue into the ghost cells, 1 the hard-wall contact
+    (the face fluxes times :func:`contact_weight`, 0 on the wall faces), 2 that and the
+    one-sided pairs' deficit of the Boltzmann production (:func:`_one_sided_sources`), 3 the
+    continued fluxes with that deficit."""
     nf, N = V.shape
     U = np.empty((nf, N + 4))
     for i in range(N):
@@ -276,12 +337,30 @@ def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c
     cell_terms_g0(U, dy, c, G, second, phi_rho > 0.0, chi, th)
     h1 = 1.0 / (2.0 * dy)
     dth = np.empty(9)
+    # hard-wall contact: the share of the pairs across each face that no wall cuts off
+    # (1 beyond sigma of the walls, 0 on the wall faces; :func:`contact_weight`)
+    w = np.ones(N + 1)
+    if (contact == 1 or contact == 2) and bc_lo != BC_PERIODIC:
+        for j in range(N + 1):
+            w[j] = contact_weight(min(j, N - j) * dy)
+    if contact >= 2 and bc_lo != BC_PERIODIC:
+        _one_sided_sources(U, dy, level, G, e, second, out)
     for i in range(N):
         a = i + 2
-        dux = (U[1, a + 1] - U[1, a - 1]) * h1
-        duy = (U[2, a + 1] - U[2, a - 1]) * h1
-        for j in range(9):
-            dth[j] = (th[j, a + 1] - th[j, a - 1]) * h1
+        wl = w[i]
+        wr = w[i + 1]
+        if wl == 1.0 and wr == 1.0:
+            dux = (U[1, a + 1] - U[1, a - 1]) * h1
+            duy = (U[2, a + 1] - U[2, a - 1]) * h1
+            for j in range(9):
+                dth[j] = (th[j, a + 1] - th[j, a - 1]) * h1
+        else:
+            # face fluxes w (theta_a + theta_a+1)/2, and the work terms with each face's
+            # u jump weighted by its w: the energy stays exact (module docstring, "Walls")
+            for j in range(9):
+                dth[j] = (wr * (th[j, a] + th[j, a + 1]) - wl * (th[j, a - 1] + th[j, a])) * h1
+            dux = (wr * (U[1, a + 1] - U[1, a]) + wl * (U[1, a] - U[1, a - 1])) * h1
+            duy = (wr * (U[2, a + 1] - U[2, a]) + wl * (U[2, a] - U[2, a - 1])) * h1
         pcxy = th[0, a]
         pcyy = th[1, a]
         out[1, i] -= dth[0]
@@ -315,8 +394,8 @@ def add_enskog_rate(V, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, c
 
 @njit(cache=True, nogil=True)
 def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, c, g0,
-                           second, phi_rho, e, limiter, h, radius, ncol, periodic, offsets,
-                           weights, E0, Jb):
+                           second, phi_rho, e, limiter, contact, h, radius, ncol, periodic,
+                           offsets, weights, E0, Jb):
     """Add the coloured finite-difference Jacobian of :func:`add_enskog_rate` at ``V`` to
     ``Jb`` (the layout of :func:`granhydro.couette.newton.banded_jacobian`; ``E0`` the
     Enskog rate at ``V``)."""
@@ -339,7 +418,7 @@ def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, 
                     Vp[k, j] = V[k, j] + offsets[n] * hk
                 Rp[:, :] = 0.0
                 add_enskog_rate(Vp, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, c, g0,
-                                second, phi_rho, e, limiter, Rp)
+                                second, phi_rho, e, limiter, contact, Rp)
                 for a in range(nf):
                     for i in range(N):
                         acc[a, i] += w * Rp[a, i]
@@ -356,4 +435,4 @@ def banded_jacobian_enskog(V, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, 
 
 
 __all__ = ["ENSKOG_LAYOUTS", "PHI_LOCAL_MAX", "add_enskog_rate", "banded_jacobian_enskog",
-           "cell_terms", "cell_terms_g0", "check_enskog_level", "g0_local"]
+           "cell_terms", "cell_terms_g0", "check_enskog_level", "contact_weight", "g0_local"]
