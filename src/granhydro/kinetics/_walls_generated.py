@@ -176,4 +176,4 @@ def maxwell_regularised_wall(side, rho, u_x, P_xx, P_yy, P_zz, q_x, alpha2, u_w,
     return sgn * v[0], sgn * v[1], sgn * v[2], sgn * v[3], sgn * v[4]
 
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "299782c505eb034d"
+INPUTS_HASH = "20bef41dc77a6737"

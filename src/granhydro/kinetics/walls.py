@@ -152,18 +152,23 @@ def balance_residuals(level: str, side: int = -1, frame: str = "wall") -> list[s
     f = grad_factor(level)
     a, b = _to_frame(frame)
     inc, out = side, -side  # sign of C_y of the arriving / leaving particles
-    res = []
-    for _, psi in odd_moments(level, frame):
-        psi_f = psi(Cx + a, Cy, Cz) * f
-        # mirrored part: ∫_out psi(c) f(c_x, -c_y, c_z) dc = ∫_in psi(c_x, -c_y, c_z) f(c) dc
-        psi_m = psi(Cx + a, -Cy, Cz) * f
-        # wall Maxwellian in wall-frame variables c' (there it is centred); psi via c' + b e_x
-        psi_w = psi(Cx + b, Cy, Cz)
-        r = (rho * _gauss_moment(psi_f, T, 0) - rho * _gauss_moment(psi_f, T, inc)
-             - chi * n_w * _gauss_moment(psi_w, T_w, out)
-             - (1 - chi) * rho * _gauss_moment(psi_m, T, inc))
-        res.append(sp.expand(r))
-    return res
+    return [sp.expand(_wall_balance(psi, f, a, b, inc, out))
+            for _, psi in odd_moments(level, frame)]
+
+
+def _wall_balance(psi, f, a, b, inc: int, out: int) -> sp.Expr:
+    """Maxwell's wall balance of ``psi`` (zero at the wall): the gas's full moment minus
+    its arriving half, the re-emitted wall Maxwellian's share ``chi`` and the specularly
+    reflected share ``1 - chi``; ``f`` the gas distribution's polynomial factor, ``a``/``b``
+    the frame shifts of gas and wall velocities (:func:`_to_frame`)."""
+    psi_f = psi(Cx + a, Cy, Cz) * f
+    # mirrored part: ∫_out psi(c) f(c_x, -c_y, c_z) dc = ∫_in psi(c_x, -c_y, c_z) f(c) dc
+    psi_m = psi(Cx + a, -Cy, Cz) * f
+    # wall Maxwellian in wall-frame variables c' (there it is centred); psi via c' + b e_x
+    psi_w = psi(Cx + b, Cy, Cz)
+    return (rho * _gauss_moment(psi_f, T, 0) - rho * _gauss_moment(psi_f, T, inc)
+            - chi * n_w * _gauss_moment(psi_w, T_w, out)
+            - (1 - chi) * rho * _gauss_moment(psi_m, T, inc))
 
 
 @lru_cache(maxsize=None)
@@ -226,13 +231,7 @@ def regularised_wall_values(side: int = -1) -> dict[str, sp.Expr]:
     sol = {n_w: cond["n_w"], P_xy: cond["P_xy"], q_y: cond["q_y"]}
     res = {}
     for name, psi in REGULARISED_ODD_MOMENTS:
-        psi_f = psi(Cx + a, Cy, Cz) * f
-        psi_m = psi(Cx + a, -Cy, Cz) * f
-        psi_w = psi(Cx + b, Cy, Cz)
-        r = (rho * _gauss_moment(psi_f, T, 0) - rho * _gauss_moment(psi_f, T, inc)
-             - chi * n_w * _gauss_moment(psi_w, T_w, out)
-             - (1 - chi) * rho * _gauss_moment(psi_m, T, inc))
-        res[name] = sp.expand(-r.subs(sol))
+        res[name] = sp.expand(-_wall_balance(psi, f, a, b, inc, out).subs(sol))
     return res
 
 
