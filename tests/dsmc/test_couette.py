@@ -643,6 +643,26 @@ def test_replica_error_matches_the_spread_of_independent_runs():
         assert 0.33 < d[key] / ref < 3.0
 
 
+def test_replicas_that_miss_the_combined_target_are_topped_up():
+    """Replicas capped below their own target (t_average_max) miss the combined target; the
+    top-up rounds add replicas (seeds continuing) by the 1/sqrt(n) law until it is met or the
+    cap of TOPUP_FACTOR x replicas is reached, and the combined error falls as 1/sqrt(n) of
+    the replicas' own errors (independent means)."""
+    with _quiet():
+        r = dc.run_replicas(0.9, math.inf, PHI, 4 * LAM, 8, replicas=2, seed=60,
+                            n_particles=1000, dt=0.1, t_transient=20.0, t_average=50.0,
+                            T0_star=200.0, walls="maxwell", T_w_star=200.0,
+                            on_unsteady="return", target_error=0.004, t_average_max=100.0)
+    d = r.diagnostics
+    n = d["replicas"]
+    assert n > 2 and d["replica_rounds"] >= 2
+    assert d["replica_seeds"] == list(range(60, 60 + n))
+    assert d["target_met"] == (d["chunks"][-1]["standard_error"] <= 0.004)
+    assert d["target_met"] or n == dc.TOPUP_FACTOR * 2
+    own = [ch[-1]["standard_error"] for ch in d["replica_chunks"]]
+    assert d["chunks"][-1]["standard_error"] < 1.5 * np.sqrt(np.mean(np.square(own)) / n)
+
+
 def test_replicas_with_target_error_meet_it_combined(tmp_path):
     """With target_error each replica averages to target sqrt(k); the combined relative error
     of the centre T* then meets about the target (the diagnostics say whether it did), and
@@ -657,7 +677,10 @@ def test_replicas_with_target_error_meet_it_combined(tmp_path):
     with _quiet():
         res = dc.run_case(case, case.model, tmp_path / "rep.h5")
     d = res.diagnostics
-    assert d["replicas"] == 2 and len(d["replica_centre_T_star"]) == 2
+    # two replicas, plus top-up replicas if the combined error missed the target
+    assert d["replicas"] >= 2 and len(d["replica_centre_T_star"]) == d["replicas"]
+    assert d["replica_seeds"] == list(range(d["replica_seeds"][0],
+                                            d["replica_seeds"][0] + d["replicas"]))
     for ch in d["replica_chunks"]:
         last = ch[-1]
         assert last["standard_error"] <= 0.03 * math.sqrt(2) or last["t_average"] >= 1000.0
@@ -665,6 +688,7 @@ def test_replicas_with_target_error_meet_it_combined(tmp_path):
     assert d["target_met"] == (d["chunks"][-1]["standard_error"] <= 0.03)
     with h5py.File(tmp_path / "rep.h5", "r") as f:
         js = json.loads(f.attrs["dsmc"])
-        assert js["diagnostics"]["replicas"] == 2 and js["params"]["replicas"] == 2
-        assert len(js["diagnostics"]["replica_centre_T_star"]) == 2
+        k = d["replicas"]
+        assert js["diagnostics"]["replicas"] == k and js["params"]["replicas"] == k
+        assert len(js["diagnostics"]["replica_centre_T_star"]) == k
         np.testing.assert_allclose(f["errors"]["T_star"][()], res.errors["T_star"], rtol=1e-15)

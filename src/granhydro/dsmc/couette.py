@@ -95,6 +95,10 @@ WARM_TRANSIENT = 50.0
 WARM_MIN_COLLISION_TIMES = 5.0
 #: with ``target_error``: blocks (of >= 5 autocorrelation times) the error needs to count
 MIN_BLOCKS = 8
+#: replicas with ``target_error``: at most this many top-up rounds after the first, and at
+#: most this factor times the requested replicas (and 64) in all
+TOPUP_ROUNDS = 2
+TOPUP_FACTOR = 4
 #: with ``target_error`` and no ``t_average_max``: the cap is this multiple of ``t_average``
 T_AVERAGE_MAX_FACTOR = 16.0
 
@@ -1129,7 +1133,10 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     workers (or ``max_workers``).  With ``target_error`` each replica averages until its own
     error is ``target_error sqrt(replicas)`` (capped below 1) with ``ceil(MIN_BLOCKS/k)``
     blocks (at least 2; together the replicas have :data:`MIN_BLOCKS`), so that the mean of
-    the ``replicas`` independent averages has about ``target_error``;
+    the ``replicas`` independent averages has about ``target_error``.  If the combined error
+    misses it, further replicas (seeds continuing) run in up to :data:`TOPUP_ROUNDS` rounds,
+    each sized by the ``1/sqrt(n)`` law, at most :data:`TOPUP_FACTOR` times ``replicas`` in
+    all (``diagnostics["replicas"]`` the count run, ``["replica_rounds"]`` the rounds);
     ``diagnostics["target_met"]`` says whether the combined error reached it (a
     ``RuntimeWarning`` if not).  Other keywords
     go to :func:`run_couette` (``progress`` is ignored with several replicas).
@@ -1156,11 +1163,32 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
         run_kw["min_blocks"] = max(2, -(-MIN_BLOCKS // k))
     workers = min(k, os.cpu_count() or 1) if max_workers is None else int(max_workers)
     t0 = time.perf_counter()
+    rounds = 1
     with ProcessPoolExecutor(max_workers=workers) as ex:
         futs = [ex.submit(_replica, args, dict(run_kw, seed=seed + i)) for i in range(k)]
         results = [f.result() for f in futs]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)   # judged after the top-ups
+            res = combine_replicas(results, target_error)
+        # top-up rounds: the replicas stop at their own target, so the combined error meets
+        # the target only about; more replicas (seeds continuing) until it does, each round
+        # sized by the 1/sqrt(n) law of independent means
+        while (target_error is not None and not res.diagnostics["target_met"]
+               and rounds <= TOPUP_ROUNDS and len(results) < min(TOPUP_FACTOR * k, 64)):
+            n = len(results)
+            err = res.diagnostics["chunks"][-1]["standard_error"]
+            want = math.ceil(n * ((err / target_error) ** 2 - 1.0)) if math.isfinite(err) else n
+            extra = min(max(1, want), min(TOPUP_FACTOR * k, 64) - n)
+            futs = [ex.submit(_replica, args, dict(run_kw, seed=seed + n + i))
+                    for i in range(extra)]
+            results += [f.result() for f in futs]
+            rounds += 1
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                res = combine_replicas(results, target_error)
     res = combine_replicas(results, target_error, wall_time=time.perf_counter() - t0)
     res.diagnostics["workers"] = workers
+    res.diagnostics["replica_rounds"] = rounds
     if not res.steady and on_unsteady == "raise":
         bad = sum(not s for s in res.diagnostics["replica_steady"])
         raise NoSteadyStateError(
