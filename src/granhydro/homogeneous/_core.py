@@ -239,10 +239,10 @@ def _newton(v, fixed_eps, level, e, second, maxit, accurate_slope=True, chord_be
 
     ``chord_below > 0`` (at given s only): once max|R| is below it, the pi/alpha2 columns of
     the last full Jacobian are kept (modified Newton; the exact eps column is refreshed
-    every step), so a step costs one kernel call instead of five.  From max|R| ~ 1e-4 the
-    kept columns are ~1e-3 off and each step gains about three digits, so the 1e-13
-    tolerance is reached with 3-4 one-call steps where Newton needed 1-2 five-call ones.  A
-    chord step that does not descend rebuilds the full Jacobian.
+    every step), so a step costs one residual evaluation (two kernel calls) instead of six
+    kernel calls.  From max|R| ~ 1e-4 the kept columns are ~1e-3 off and each step gains
+    two to three digits, so the 1e-13 tolerance is reached with 2-4 chord steps where Newton
+    needed 1-2 full ones.  A chord step that does not descend rebuilds the full Jacobian.
     """
     work = _workspace()
     y, prod, dy = work[0], work[1], work[2]
