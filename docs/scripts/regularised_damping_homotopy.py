@@ -3,7 +3,11 @@
     NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_damping_homotopy.py VARIANT
 
 VARIANT: ``R14`` (the level as shipped), ``noneq`` (the kurtosis flux without its rho and T
-gradient terms: ``kurtosis_flux_nonequilibrium``) or ``zero`` (no kurtosis flux).  From the
+gradient terms: ``kurtosis_flux_nonequilibrium``), ``zero`` (no kurtosis flux), ``no_alpha2_dT``
+or ``no_Pi_dT`` (R14's flux without one of the two parts of its temperature term, last term
+of (R10): ``kurtosis_flux_no_alpha2_dT``, ``kurtosis_flux_no_Pi_dT``; it has no density
+term).  ``--N n`` sets the grid (default 500), ``--damped-only`` prints only the damped
+steady state's centre T* (the N = 200 comparison with DSMC).  From the
 damped steady state on N = 500 (dy = 0.04 lambda) the steady scheme's damping factor is
 lowered step by step to 0, each Newton solve starting from the last; prints the centre T*,
 the change per step and where Newton fails.  The variants swap a global of the compiled
@@ -12,9 +16,15 @@ kernels, so each needs its own numba cache directory (first run compiles, ~1 min
 import sys, dataclasses, time, numpy as np
 import granhydro.couette.kernels as K
 import granhydro.levels._regularised_generated as RG
-variant = sys.argv[1] if len(sys.argv) > 1 else "R14"
-if variant == "noneq":
-    K.kurtosis_flux = RG.kurtosis_flux_nonequilibrium
+args = sys.argv[1:]
+variant = args[0] if args and not args[0].startswith("--") else "R14"
+N = int(args[args.index("--N") + 1]) if "--N" in args else 500
+VARIANTS = {"R14": None, "noneq": "kurtosis_flux_nonequilibrium", "zero": None,
+            "no_alpha2_dT": "kurtosis_flux_no_alpha2_dT", "no_Pi_dT": "kurtosis_flux_no_Pi_dT"}
+if variant not in VARIANTS:
+    raise SystemExit(f"unknown variant {variant!r}; expected one of {sorted(VARIANTS)}")
+if VARIANTS[variant]:
+    K.kurtosis_flux = getattr(RG, VARIANTS[variant])
 elif variant == "zero":
     from numba import njit
     @njit
@@ -26,10 +36,12 @@ from granhydro.couette.drivers import steady_state
 from granhydro.couette.newton import newton_steady
 from pathlib import Path
 case = load_case(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
-m = dataclasses.replace(case.model, level="R14", N=500, limiter="central")
+m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
 U = steady_state(m, T_star=case.T_star).state
 T=(U[3]+U[4]+U[5])/(3*U[0]); n=U.shape[1]
-print(variant, "damped T*", T[n//2-1:n//2+1].mean(), flush=True)
+print(variant, "N", N, "damped T*", T[n//2-1:n//2+1].mean(), flush=True)
+if "--damped-only" in args:
+    raise SystemExit(0)
 for f in (2.0, 1.0, 0.5, 0.25, 0.1, 0.03, 0.0):
     t0 = time.time()
     try:

@@ -15,7 +15,9 @@ Then the same with the source Jacobian (the full ``L(k)`` of eq. (R9)) about uni
 Above ``k lambda ~ 3e5`` the double-precision eigenvalues lose the bounded part to
 round-off (checked with 60-digit mpmath: R14 at e = 0.9, St = 10 gives -0.0801 at 1e4, 1e6
 and 3e6, where numpy gives -0.080, +0.19 and +2.6), so the scan stops at 1e5.
-A few seconds once compiled.
+A few seconds once compiled.  ``--y-parts``: the same for R14 with its kurtosis flux
+without its temperature term, or without one of its two parts (alpha2 d theta, Pi_yy
+d theta; docs/regularised.md §5).
 """
 
 from __future__ import annotations
@@ -41,6 +43,11 @@ KS = np.array([1e1, 1e2, 1e3, 1e4, 1e5])
 VARIANTS = {"R14": (RG.regularised_flux, RG.kurtosis_flux),
             "R14 without Y": (RG.regularised_flux, None),
             "first version": (RG.regularised_flux_nonequilibrium, None)}
+#: analysis only (docs/regularised.md §5): R14 with one part of Y's d theta term dropped,
+#: ``--y-parts`` (the steady states stay R14's)
+Y_PARTS = {"Y without d theta": (RG.regularised_flux, RG.kurtosis_flux_nonequilibrium),
+           "Y without alpha2 d theta": (RG.regularised_flux, RG.kurtosis_flux_no_alpha2_dT),
+           "Y without Pi_yy d theta": (RG.regularised_flux, RG.kurtosis_flux_no_Pi_dT)}
 
 
 def diffusion(u, e, variant, g0=1.0):
@@ -93,7 +100,11 @@ def with_heat_flux(e=0.9, St=10.0, fluxes=((0.0, 0.0), (0.02, 0.0), (0.1, 0.0), 
 
 
 def main() -> None:
+    import sys
     warnings.simplefilter("ignore", RuntimeWarning)
+    if "--y-parts" in sys.argv[1:]:
+        VARIANTS.clear()
+        VARIANTS.update(Y_PARTS)
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
     print("k lambda:", " ".join(f"{k:g}" for k in KS))
     for state_level in ("G14", "R14"):

@@ -427,3 +427,21 @@ def test_kurtosis_flux_closed_form_of_docs(rng):
         got0 = -RG.kurtosis_flux_nonequilibrium(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
         assert got == pytest.approx(full, rel=1e-12, abs=1e-13 * abs(base))
         assert got0 == pytest.approx(base, rel=1e-12, abs=1e-13 * abs(base))
+        # analysis kernels (docs/regularised.md §5): one part of the d theta term dropped
+        no_a2 = -RG.kurtosis_flux_no_alpha2_dT(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+        no_pi = -RG.kurtosis_flux_no_Pi_dT(u, du, 0.8, 1.0, 1.0, 1.0) * nu_Y
+        assert no_a2 == pytest.approx(base + 28 * T * Pi[1, 1] * dT, rel=1e-12,
+                                      abs=1e-13 * abs(base))
+        assert no_pi == pytest.approx(base + 140 * T * p * a2 * dT, rel=1e-12,
+                                      abs=1e-13 * abs(base))
+
+
+@pytest.mark.slow
+def test_kurtosis_flux_gradient_parts_sum_back_to_the_flux():
+    """Symbolically: Y_y = Y_y without rho, T gradients + a_rho d rho + a_T d T, exactly,
+    with a_rho = 0 (docs/regularised.md §5)."""
+    import sympy as sp
+    from granhydro.levels.regularised import kurtosis_flux, kurtosis_flux_gradient_parts
+    parts = kurtosis_flux_gradient_parts()
+    assert parts["rho"] == 0
+    assert sp.simplify(kurtosis_flux(False) + sum(parts.values()) - kurtosis_flux(True)) == 0

@@ -361,5 +361,157 @@ def kurtosis_flux_nonequilibrium(u, du, e, sigma, m, g0):
     val = -7/27*r0*(P_xx**3*r2 + P_yy**3*r2 + 30*P_yy*P_zz*d_alpha2*r3 + P_zz**3*r2 + d_P_xx*r10 + d_P_xx*r12 + d_P_xx*r6 + d_P_zz*r10 + d_P_zz*r12 + d_P_zz*r6 - 72*d_q_y*q_y - 20*r11*r7 + r13*r15 + r13*r20 + r13*r25 - r13*r26 + r13*r27 + r15*r16 + r16*r19 + r16*r25 - r16*r26 + r16*r27 + r17*r19 + r17*r20 + r21*r22 - r21*r23 + r21*r24 - r4*r8 - r8*r9)/nu_Y
     return val
 
+
+@njit(cache=True, nogil=True)
+def kurtosis_flux_no_alpha2_dT(u, du, e, sigma, m, g0):
+    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14
+    layout); analysis only: R14's Y_y without its alpha2 d T term (docs/regularised.md §5)."""
+    rho = u[0]
+    u_x = u[1]
+    u_y = u[2]
+    P_xx = u[3]
+    P_yy = u[4]
+    P_zz = u[5]
+    P_xy = u[6]
+    q_x = u[7]
+    q_y = u[8]
+    alpha2 = u[9]
+    d_rho = du[0]
+    d_u_x = du[1]
+    d_u_y = du[2]
+    d_P_xx = du[3]
+    d_P_yy = du[4]
+    d_P_zz = du[5]
+    d_P_xy = du[6]
+    d_q_x = du[7]
+    d_q_y = du[8]
+    d_alpha2 = du[9]
+    T = (P_xx + P_yy + P_zz) / (3.0 * rho)
+    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)
+    r0 = 1/rho
+    r1 = d_P_xx*r0
+    r2 = 4*r1
+    r3 = P_xx*P_yy
+    r4 = 4*r0
+    r5 = d_P_yy*r4
+    r6 = d_P_zz*r4
+    r7 = P_yy*P_zz
+    r8 = P_xx**2
+    r9 = P_xx**3
+    r10 = d_alpha2*r0
+    r11 = 5*r10
+    r12 = rho**(-2)
+    r13 = d_rho*r12
+    r14 = 4*r13
+    r15 = P_yy**2
+    r16 = 8*r15
+    r17 = r0*r16
+    r18 = P_yy**3
+    r19 = P_zz**2
+    r20 = P_zz**3
+    r21 = 50*alpha2
+    r22 = r21*r3
+    r23 = alpha2*d_P_yy
+    r24 = 20*r0*r23
+    r25 = d_P_zz*r0
+    r26 = P_xx*P_zz
+    r27 = r21*r26
+    r28 = r21*r7
+    r29 = 15*r10
+    r30 = r19*r29
+    r31 = 12*r13
+    r32 = r29*r8
+    r33 = 25*alpha2
+    r34 = r1*r33
+    r35 = r0*r8
+    r36 = 10*r23
+    r37 = d_P_zz*r33
+    r38 = r0*r36
+    r39 = r0*r37
+    r40 = P_xx + P_yy + P_zz
+    val = (7/27)*r0*(120*P_xx*P_yy*P_zz*alpha2*d_rho*r12 + 8*P_xx*P_zz*d_P_xx*r0 + 8*P_xx*P_zz*d_P_yy*r0 + 8*P_xx*P_zz*d_P_zz*r0 + 60*P_xx*alpha2*d_rho*r12*r15 + 60*P_xx*alpha2*d_rho*r12*r19 + 12*P_xx*d_rho*r12*r15 - P_xx*r15*r29 - P_xx*r19*r31 - P_xx*r30 + 60*P_yy*alpha2*d_rho*r12*r19 + 60*P_yy*alpha2*d_rho*r12*r8 - P_yy*r30 - P_yy*r32 + 60*P_zz*alpha2*d_rho*r12*r15 + 60*P_zz*alpha2*d_rho*r12*r8 + 12*P_zz*d_rho*r12*r15 - 30*P_zz*r10*r3 - P_zz*r15*r29 - P_zz*r31*r8 - P_zz*r32 + 20*alpha2*d_rho*r12*r18 + 20*alpha2*d_rho*r12*r20 + 20*alpha2*d_rho*r12*r9 + 20*alpha2*r0*r40**2*(d_P_xx + d_P_yy + d_P_zz - d_rho*r0*r40) + 4*d_P_xx*r0*r19 + 4*d_P_xx*r0*r8 + 4*d_P_yy*r0*r19 + 4*d_P_yy*r0*r8 - d_P_yy*r17 + 4*d_P_zz*r0*r19 + 4*d_P_zz*r0*r8 - d_P_zz*r17 + 72*d_q_y*q_y + 8*d_rho*r12*r18 - r1*r16 - r1*r22 - r1*r27 - r1*r28 - r11*r18 - r11*r20 - r11*r9 - r14*r20 - r14*r9 - r15*r34 - r15*r38 - r15*r39 - r19*r34 - r19*r38 - r19*r39 - r2*r3 - r2*r7 - r22*r25 - r24*r26 - r24*r3 - r24*r7 - r25*r27 - r25*r28 - r3*r5 - r3*r6 - r34*r8 - r35*r36 - r35*r37 - r5*r7 - r6*r7)/nu_Y
+    return val
+
+
+@njit(cache=True, nogil=True)
+def kurtosis_flux_no_Pi_dT(u, du, e, sigma, m, g0):
+    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14
+    layout); analysis only: R14's Y_y without its Pi_yy d T term (docs/regularised.md §5)."""
+    rho = u[0]
+    u_x = u[1]
+    u_y = u[2]
+    P_xx = u[3]
+    P_yy = u[4]
+    P_zz = u[5]
+    P_xy = u[6]
+    q_x = u[7]
+    q_y = u[8]
+    alpha2 = u[9]
+    d_rho = du[0]
+    d_u_x = du[1]
+    d_u_y = du[2]
+    d_P_xx = du[3]
+    d_P_yy = du[4]
+    d_P_zz = du[5]
+    d_P_xy = du[6]
+    d_q_x = du[7]
+    d_q_y = du[8]
+    d_alpha2 = du[9]
+    T = (P_xx + P_yy + P_zz) / (3.0 * rho)
+    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)
+    r0 = 1/rho
+    r1 = 4*r0
+    r2 = d_P_xx*r1
+    r3 = P_xx*P_yy
+    r4 = d_P_yy*r1
+    r5 = d_P_zz*r1
+    r6 = 8*r0
+    r7 = P_xx*P_zz
+    r8 = r6*r7
+    r9 = P_yy*P_zz
+    r10 = P_xx**2
+    r11 = P_xx**3
+    r12 = d_alpha2*r0
+    r13 = 5*r12
+    r14 = d_rho/rho**2
+    r15 = 4*r14
+    r16 = P_yy**2
+    r17 = r16*r6
+    r18 = P_yy**3
+    r19 = r14*r18
+    r20 = P_zz**2
+    r21 = P_zz**3
+    r22 = P_yy*r7
+    r23 = alpha2*r0
+    r24 = 50*r23
+    r25 = r24*r3
+    r26 = 20*alpha2
+    r27 = d_P_yy*r0*r26
+    r28 = r24*r7
+    r29 = r24*r9
+    r30 = P_xx*r16
+    r31 = 15*r12
+    r32 = 12*r14
+    r33 = P_xx*r20
+    r34 = P_yy*r31
+    r35 = P_zz*r31
+    r36 = P_zz*r32
+    r37 = r10*r23
+    r38 = 25*d_P_xx
+    r39 = 10*d_P_yy
+    r40 = 25*d_P_zz
+    r41 = r14*r26
+    r42 = r23*r38
+    r43 = r23*r39
+    r44 = r23*r40
+    r45 = alpha2*r14
+    r46 = 60*r45
+    r47 = P_yy*r46
+    r48 = P_zz*r46
+    r49 = P_xx + P_zz
+    r50 = r0*(P_yy + r49)
+    val = -7/27*r0*(d_P_xx*r17 + d_P_xx*r25 + d_P_xx*r28 + d_P_xx*r29 - d_P_xx*r8 + d_P_yy*r17 - d_P_yy*r8 + d_P_zz*r17 + d_P_zz*r25 + d_P_zz*r28 + d_P_zz*r29 - d_P_zz*r8 - 72*d_q_y*q_y - r10*r2 + r10*r34 + r10*r35 + r10*r36 - r10*r4 - r10*r47 - r10*r48 - r10*r5 + r11*r13 + r11*r15 - r11*r41 + 30*r12*r22 + r13*r18 + r13*r21 + r15*r21 + r16*r35 - r16*r36 + r16*r42 + r16*r43 + r16*r44 - r16*r48 - r19*r26 - 8*r19 - r2*r20 + r2*r3 + r2*r9 + r20*r34 - r20*r4 + r20*r42 + r20*r43 + r20*r44 - r20*r47 - r20*r5 - r21*r41 - 120*r22*r45 + r27*r3 + r27*r7 + r27*r9 + r3*r4 + r3*r5 + r30*r31 - r30*r32 - r30*r46 + r31*r33 + r32*r33 - r33*r46 + r37*r38 + r37*r39 + r37*r40 + r4*r9 + r5*r9 + 4*r50*(-2*P_yy + r49)*(d_P_xx + d_P_yy + d_P_zz - d_rho*r50))/nu_Y
+    return val
+
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "053e3fd97a952bdc"
+INPUTS_HASH = "89942aa98dc6b65d"

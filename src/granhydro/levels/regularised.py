@@ -248,6 +248,38 @@ def kurtosis_flux(hydrodynamic: bool = True) -> sp.Expr:
     return -grad_residual(psi_y(1), hydrodynamic) / nu_Y
 
 
+@lru_cache(maxsize=None)
+def kurtosis_flux_gradient_parts() -> dict[str, sp.Expr]:
+    """R14's kurtosis flux split by its rho and T gradient terms (analysis only, §5).
+
+    ``Y_y`` (:func:`kurtosis_flux`) is linear in the gradients.  Written in the gradients of
+    ``rho`` and ``T`` (``d P_aa = d Pi_aa + T d rho + rho d T``, ``dT = (d tr P/3 - T d rho)
+    / rho``) it is ``Y_y = Y_noneq + a_rho d rho + a_T d T`` with ``Y_noneq`` the flux without
+    them (``kurtosis_flux(False)``).  ``a_rho`` is zero; ``a_T`` is linear in ``alpha2`` and
+    is split into its ``alpha2`` part and the rest (a ``Pi_yy`` term).
+
+    Returns
+    -------
+    dict
+        ``rho``: ``a_rho d rho``; ``T_alpha2`` and ``T_Pi``: the two parts of ``a_T d T``, in
+        the field and gradient symbols and ``nu_Y``; they sum with ``kurtosis_flux(False)``
+        to ``kurtosis_flux(True)``.
+    """
+    spec, U, dU = fields_and_gradients()
+    s = dict(zip(spec.fields, U))
+    d = dict(zip(spec.fields, dU))
+    Y = kurtosis_flux(True)
+    rho, a2 = s["rho"], s["alpha2"]
+    T = (s["P_xx"] + s["P_yy"] + s["P_zz"]) / (3 * rho)
+    sum_dP = sum(sp.diff(Y, d[f]) for f in ("P_xx", "P_yy", "P_zz"))
+    a_rho = sp.simplify(sp.diff(Y, d["rho"]) + T * sum_dP)
+    a_T = sp.expand(sp.simplify(rho * sum_dP))
+    dT = ((d["P_xx"] + d["P_yy"] + d["P_zz"]) / 3 - T * d["rho"]) / rho
+    a_T_alpha2 = sp.factor(a2 * sp.diff(a_T, a2))
+    a_T_Pi = sp.factor(a_T - a2 * sp.diff(a_T, a2))
+    return {"rho": a_rho * d["rho"], "T_alpha2": a_T_alpha2 * dT, "T_Pi": a_T_Pi * dT}
+
+
 def extra_rate_formulas() -> str:
     """The extra primitive rates (docs/regularised.md eq. (R6)), as the kernel applies them."""
     return ("dP_ab/dt += -d_y m_yab;  dq_a/dt += -(1/2) d_y R_ya;  "
@@ -317,5 +349,21 @@ def generate_source() -> str:
         out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
                 "    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)"]
         out += assign([("val", kurtosis_flux(hydro))], prefix="r")
+        out += ["    return val"]
+    parts = kurtosis_flux_gradient_parts()
+    for fname, drop, doc in (
+            ("kurtosis_flux_no_alpha2_dT", "T_alpha2", "analysis only: R14's Y_y without its "
+                                                      "alpha2 d T term (docs/regularised.md §5)"),
+            ("kurtosis_flux_no_Pi_dT", "T_Pi", "analysis only: R14's Y_y without its Pi_yy d T "
+                                                "term (docs/regularised.md §5)")):
+        out += ["", "", "@njit(cache=True, nogil=True)",
+                f"def {fname}(u, du, e, sigma, m, g0):",
+                '    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14',
+                f'    layout); {doc}."""']
+        out += unpack([str(x) for x in U], "u")
+        out += unpack([str(x) for x in dU], "du")
+        out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
+                "    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)"]
+        out += assign([("val", kurtosis_flux(True) - parts[drop])], prefix="r")
         out += ["    return val"]
     return "\n".join(out) + "\n"
