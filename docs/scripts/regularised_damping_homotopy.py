@@ -6,7 +6,8 @@ VARIANT: ``R14`` (the level as shipped), ``noneq`` (the kurtosis flux without it
 gradient terms: ``kurtosis_flux_nonequilibrium``), ``zero`` (no kurtosis flux), ``no_alpha2_dT``
 or ``no_Pi_dT`` (R14's flux without one of the two parts of its temperature term, last term
 of (R10): ``kurtosis_flux_no_alpha2_dT``, ``kurtosis_flux_no_Pi_dT``; it has no density
-term).  ``--N n`` sets the grid (default 500), ``--damped-only`` prints only the damped
+term), ``alpha2_dT_x<c>`` (R14's flux with its alpha2 d T term scaled by c, e.g.
+``alpha2_dT_x0.5``).  ``--N n`` sets the grid (default 500), ``--damped-only`` prints only the damped
 steady state's centre T* (the N = 200 comparison with DSMC).  From the
 damped steady state on N = 500 (dy = 0.04 lambda) the steady scheme's damping factor is
 lowered step by step to 0, each Newton solve starting from the last; prints the centre T*,
@@ -21,9 +22,19 @@ variant = args[0] if args and not args[0].startswith("--") else "R14"
 N = int(args[args.index("--N") + 1]) if "--N" in args else 500
 VARIANTS = {"R14": None, "noneq": "kurtosis_flux_nonequilibrium", "zero": None,
             "no_alpha2_dT": "kurtosis_flux_no_alpha2_dT", "no_Pi_dT": "kurtosis_flux_no_Pi_dT"}
-if variant not in VARIANTS:
+if variant.startswith("alpha2_dT_x"):
+    # R14's flux with its alpha2 d T term scaled by c (the kernels are linear in it)
+    from numba import njit
+    c = float(variant[len("alpha2_dT_x"):])
+    full, rest = RG.kurtosis_flux, RG.kurtosis_flux_no_alpha2_dT
+    @njit
+    def _scaled(u, du, e, sigma, m, g0):
+        y0 = rest(u, du, e, sigma, m, g0)
+        return y0 + c * (full(u, du, e, sigma, m, g0) - y0)
+    K.kurtosis_flux = _scaled
+elif variant not in VARIANTS:
     raise SystemExit(f"unknown variant {variant!r}; expected one of {sorted(VARIANTS)}")
-if VARIANTS[variant]:
+if VARIANTS.get(variant):
     K.kurtosis_flux = getattr(RG, VARIANTS[variant])
 elif variant == "zero":
     from numba import njit
@@ -52,3 +63,9 @@ for f in (2.0, 1.0, 0.5, 0.25, 0.1, 0.03, 0.0):
         print(f"  damping {f}: its {r.iterations} step-change {d:.2e} T* {T[n//2-1:n//2+1].mean():.3f}", flush=True)
     except Exception as exc:
         print(f"  damping {f}: fail {str(exc)[:100]}", flush=True); break
+# the last converged state: alpha2 (largest, wall cell) and its grid-scale content
+a2 = U[9]
+rough = lambda f: np.max(np.abs(f[2:] - 2 * f[1:-1] + f[:-2])) / np.max(np.abs(f))  # noqa: E731
+print(f"  last state: largest alpha2 {a2.max():.3f}, wall-cell alpha2 {a2[0]:.3f}, "
+      f"grid-scale |second difference|/max: alpha2 {rough(a2):.2e}, T {rough(T):.2e}",
+      flush=True)
