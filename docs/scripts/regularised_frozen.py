@@ -16,8 +16,8 @@ Above ``k lambda ~ 3e5`` the double-precision eigenvalues lose the bounded part 
 round-off (checked with 60-digit mpmath: R14 at e = 0.9, St = 10 gives -0.0801 at 1e4, 1e6
 and 3e6, where numpy gives -0.080, +0.19 and +2.6), so the scan stops at 1e5.
 A few seconds once compiled.  ``--y-parts``: the same for R14 with its kurtosis flux
-without its temperature term, or without one of its two parts (alpha2 d theta, Pi_yy
-d theta; docs/regularised.md §5).
+without its temperature term, without one of its two parts (alpha2 d theta, Pi_yy
+d theta) or with the alpha2 d theta part times 0.75 (docs/regularised.md §5).
 """
 
 from __future__ import annotations
@@ -48,6 +48,21 @@ VARIANTS = {"R14": (RG.regularised_flux, RG.kurtosis_flux),
 Y_PARTS = {"Y without d theta": (RG.regularised_flux, RG.kurtosis_flux_nonequilibrium),
            "Y without alpha2 d theta": (RG.regularised_flux, RG.kurtosis_flux_no_alpha2_dT),
            "Y without Pi_yy d theta": (RG.regularised_flux, RG.kurtosis_flux_no_Pi_dT)}
+
+
+def _alpha2_dT_scaled(c):
+    """R14's Y with its alpha2 d theta term times c (the kernels are linear in it)."""
+    from numba import njit
+    full, rest = RG.kurtosis_flux, RG.kurtosis_flux_no_alpha2_dT
+
+    @njit
+    def scaled(u, du, e, sigma, m, g0):
+        y0 = rest(u, du, e, sigma, m, g0)
+        return y0 + c * (full(u, du, e, sigma, m, g0) - y0)
+    return scaled
+
+
+Y_PARTS["Y with alpha2 d theta x 0.75"] = (RG.regularised_flux, _alpha2_dT_scaled(0.75))
 
 
 def diffusion(u, e, variant, g0=1.0):
