@@ -9,7 +9,7 @@ of (R10): ``kurtosis_flux_no_alpha2_dT``, ``kurtosis_flux_no_Pi_dT``; it has no 
 term), ``alpha2_dT_x<c>`` (R14's flux with its alpha2 d T term scaled by c, e.g.
 ``alpha2_dT_x0.5``).  ``--N n`` sets the grid (default 500), ``--damped-only`` prints only the damped
 steady state's centre T* (the N = 200 comparison with DSMC).  From the
-damped steady state on N = 500 (dy = 0.04 lambda) the steady scheme's damping factor is
+damped steady state on N (500: dy = 0.04 lambda) the steady scheme's damping factor is
 lowered step by step to 0, each Newton solve starting from the last; prints the centre T*,
 the change per step and where Newton fails.  The variants swap a global of the compiled
 kernels, so each needs its own numba cache directory (first run compiles, ~1 min).
