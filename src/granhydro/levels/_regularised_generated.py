@@ -514,4 +514,4 @@ def kurtosis_flux_no_Pi_dT(u, du, e, sigma, m, g0):
     return val
 
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "89942aa98dc6b65d"
+INPUTS_HASH = "98583eaf5d6d108e"

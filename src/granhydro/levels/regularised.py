@@ -336,34 +336,26 @@ def generate_source() -> str:
                 "    nu_m = km * base",
                 "    nu_R = kR * base"]
         out += assign([(f"out[{k}]", moms[n]) for k, n in enumerate(FLUX_NAMES)], prefix="r")
-    for fname, hydro, doc in (
-            ("kurtosis_flux", True, "R14: with the rho and T gradients"),
-            ("kurtosis_flux_nonequilibrium", False, "analysis only: gradients of Pi, q, "
-                                                    "alpha2")):
-        out += ["", "", "@njit(cache=True, nogil=True)",
-                f"def {fname}(u, du, e, sigma, m, g0):",
-                '    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14',
-                f'    layout), eqs. (R4), (R10) of docs/regularised.md; {doc}."""']
-        out += unpack([str(x) for x in U], "u")
-        out += unpack([str(x) for x in dU], "du")
-        out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
-                "    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)"]
-        out += assign([("val", kurtosis_flux(hydro))], prefix="r")
-        out += ["    return val"]
     parts = kurtosis_flux_gradient_parts()
-    for fname, drop, doc in (
-            ("kurtosis_flux_no_alpha2_dT", "T_alpha2", "analysis only: R14's Y_y without its "
-                                                      "alpha2 d T term (docs/regularised.md §5)"),
-            ("kurtosis_flux_no_Pi_dT", "T_Pi", "analysis only: R14's Y_y without its Pi_yy d T "
-                                                "term (docs/regularised.md §5)")):
+    head = '    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14'
+    with_eqs = "layout), eqs. (R4), (R10) of docs/regularised.md; "
+    for fname, expr, doc in (
+            ("kurtosis_flux", kurtosis_flux(True),
+             with_eqs + "R14: with the rho and T gradients"),
+            ("kurtosis_flux_nonequilibrium", kurtosis_flux(False),
+             with_eqs + "analysis only: gradients of Pi, q, alpha2"),
+            ("kurtosis_flux_no_alpha2_dT", kurtosis_flux(True) - parts["T_alpha2"],
+             "layout); analysis only: R14's Y_y without its alpha2 d T term "
+             "(docs/regularised.md §5)"),
+            ("kurtosis_flux_no_Pi_dT", kurtosis_flux(True) - parts["T_Pi"],
+             "layout); analysis only: R14's Y_y without its Pi_yy d T term "
+             "(docs/regularised.md §5)")):
         out += ["", "", "@njit(cache=True, nogil=True)",
-                f"def {fname}(u, du, e, sigma, m, g0):",
-                '    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14',
-                f'    layout); {doc}."""']
+                f"def {fname}(u, du, e, sigma, m, g0):", head, f'    {doc}."""']
         out += unpack([str(x) for x in U], "u")
         out += unpack([str(x) for x in dU], "du")
         out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
                 "    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)"]
-        out += assign([("val", kurtosis_flux(True) - parts[drop])], prefix="r")
+        out += assign([("val", expr)], prefix="r")
         out += ["    return val"]
     return "\n".join(out) + "\n"
