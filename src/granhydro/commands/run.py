@@ -61,9 +61,12 @@ def run(args: argparse.Namespace) -> int:
     lazy_scipy.defer()   # py-pde's unused scipy imports: ~0.35 s of a time-marching start
 
     progress = progress_mode(args)
+    if args.resume is None and args.case is not None:
+        scene = scene_of_case_file(args.case)
+        if scene != "sheared":
+            return _run_scene(scene, args, progress)
     figure = None
-    if not args.no_plot and args.resume is None and args.case is not None \
-            and scene_of_case_file(args.case) == "sheared":
+    if not args.no_plot and args.resume is None and args.case is not None:
         from ..profile_figure import BackgroundFigure
 
         figure = BackgroundFigure()   # imports matplotlib in a child while this solves
@@ -75,10 +78,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_sheared(args: argparse.Namespace, progress, figure) -> int:
+    """``granhydro run`` of a sheared case (or ``--resume`` of a stored sheared run);
+    ``figure`` a started :class:`~granhydro.profile_figure.BackgroundFigure` or None."""
     from ..case import load_case
     from ..inspection import centre, plot_profiles, profiles
     from ..results import RunFileError, RunInterrupted, load_run, part_path
-    from ..scenes import resume_run, run_case, scene_of_case_file
+    from ..scenes import resume_run, run_case
 
     if args.resume is not None:
         if args.case is not None:
@@ -97,9 +102,6 @@ def _run_sheared(args: argparse.Namespace, progress, figure) -> int:
     else:
         if args.case is None:
             raise CaseFileError("give a case file (or --resume RUN.h5)")
-        scene = scene_of_case_file(args.case)
-        if scene != "sheared":
-            return _run_scene(scene, args, progress)
         case = load_case(args.case)
         out = Path(args.out) if args.out else case.output
         if out is None:
