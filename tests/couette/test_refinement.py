@@ -70,6 +70,17 @@ def test_diverging_rule():
     assert not refinement.diverging([0.03, 0.028, 0.064], [1e-4, 8e-5, 4e-5])
 
 
+def test_unresolved_rule():
+    """Two successive large changes on grids that resolve the mean free path; a large
+    change on a coarse level, or one large change followed by a small one, is not."""
+    assert refinement.unresolved([3.0, 4.9], [0.078, 0.039])           # 5 lambda, growing
+    assert refinement.unresolved([2.1, 1.5], [0.078, 0.039])           # shrinking, still large
+    assert not refinement.unresolved([4.9, 1.2], [0.42, 0.21])         # coarse levels
+    assert not refinement.unresolved([1.2, 0.9], [0.21, 0.10])         # one coarse level
+    assert not refinement.unresolved([0.74, 0.09], [0.05, 0.04])       # converging
+    assert not refinement.unresolved([0.9], [0.05])
+
+
 def test_transverse_velocity_is_relative_to_the_thermal_speed():
     U = _profiles(100)
     U[2, 60] = 0.03                           # interior
@@ -183,3 +194,25 @@ def test_interpolation_keeps_a_smooth_extremum_at_fourth_order():
     U = np.ones((7, n))
     U[0] = np.where(np.arange(n) < 8, 1e-3, 1.0)
     assert interpolate(U, 32, False)[0].min() > 0.0
+
+
+def test_narrow_channel_refused_when_it_does_not_converge(tmp_path):
+    """The suspension in a 5 lambda channel at St = 20: G14's velocity profile changes by
+    several thermal speeds onto N = 64 and again onto 128 (without growing u_y, so not the
+    standing waves); the pipeline stops at N = 128 naming both changes and the remedies, the
+    run file keeps the failed run, and the coarser N = 64 (one change on a grid coarser than
+    lambda/8 before it) is returned."""
+    case = load_case(CASES / "couette_suspension.toml")
+    m = dataclasses.replace(case.model, St=20.0, H=5.0 * case.model.mean_free_path, N=128)
+    out = tmp_path / "narrow.h5"
+    with pytest.raises(refinement.NotGridConvergedError,
+                       match=r"does not converge under grid refinement in the 5 lambda "
+                             r"channel.*N = 32 to 64 to 128.*solver.method = \"dsmc\".*"
+                             r"refinement_check = false"):
+        steady_state(m, T_star=case.T_star, out=out)
+    from granhydro.results import load_run
+
+    part = out.with_name(out.name + ".part")
+    assert load_run(part if part.exists() else out).attrs.get("status") == "failed"
+    res = steady_state(dataclasses.replace(m, N=64), T_star=case.T_star)
+    assert res.state.shape[1] == 64

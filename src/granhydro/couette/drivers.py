@@ -232,9 +232,10 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
     Each level's solution is compared with the previous level's
     (:func:`granhydro.couette.refinement.refinement_change`, stored as ``change`` per level);
     if the change grows instead of shrinking (:func:`~granhydro.couette.refinement.diverging`:
-    the standing waves of G13/G14 on fine grids), the pipeline stops with
-    :class:`~granhydro.couette.refinement.NotGridConvergedError` unless ``refinement_check``
-    is false.
+    the standing waves of G13/G14 on fine grids) or stays large on grids that resolve the
+    mean free path (:func:`~granhydro.couette.refinement.unresolved`: the narrow channels),
+    the pipeline stops with :class:`~granhydro.couette.refinement.NotGridConvergedError`
+    unless ``refinement_check`` is false.
 
     The stored result holds the coarse relaxation history and, last, the final state at
     the requested ``N`` (the file's ``y`` is the fine grid; coarse states are stored
@@ -325,11 +326,18 @@ def steady_state(model: CouetteModel, *, out=None, T_star: float = 1.0, t_relax:
                   flush=True)
         changes = [s["change"] for s in seq if "change" in s]
         u_y = None if periodic else [s["u_y"] for s in seq]
+        dys = [m.H / s["N"] / m.mean_free_path for s in seq if "change" in s]
+        msg = None
         if refinement_check and refinement.diverging(changes, u_y):
             msg = refinement.message(model.level, [s["N"] for s in seq][-3:], changes,
                                      entry["change_field"], m.dy / m.mean_free_path,
                                      model.spec.hyperbolic_in_shear
                                      or model.spec.options.get("regularised", False), u_y)
+        elif refinement_check and refinement.unresolved(changes, dys):
+            msg = refinement.unresolved_message(
+                model.level, [s["N"] for s in seq][-3:], changes, entry["change_field"],
+                m.dy / m.mean_free_path, None if periodic else m.H / m.mean_free_path)
+        if msg is not None:
             if writer is not None:
                 writer.set_attr("steady_solver", {"coarse_N": Nc, "newton": seq,
                                                   "failed_at_N": N})

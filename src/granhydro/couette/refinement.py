@@ -12,6 +12,11 @@ solution in the channel's interior changes more from one level to the next than 
 R14 converges smoothly up to N = 3200).  Such a solution depends on the grid, not on the
 model, and is refused (:class:`NotGridConvergedError`) unless the case sets
 ``run.refinement_check = false``.
+
+A second signature needs no growth: a solution that keeps changing by a large part of its
+own size on grids that resolve the mean free path (:func:`unresolved`).  Measured in the
+5 and 10 lambda channels of the suspension, where every level's velocity profile changes by
+0.4 to 7 thermal speeds from one grid to the next up to N = 256 (docs/stability.md §6).
 """
 
 from __future__ import annotations
@@ -28,6 +33,14 @@ from .state import field_scales, interpolate
 GROWTH = 1.5
 #: changes below this (relative to the field scales) are converged whatever their ratio
 FLOOR = 1e-3
+#: a change this large (in field scales: the thermal speed for velocities) is an error of
+#: the size of the fields themselves; beyond lambda/5 the 20 and 40 lambda channels change by
+#: at most 0.1 (main case 0.03 onto N = 200), the 5 lambda channels by 0.9 to 7
+LARGE = 0.25
+#: grids at least this fine (dy in mean free paths) resolve the mean free path; coarser
+#: levels of a narrow channel may change by several field scales and still converge after
+#: (10 lambda, St = 7: 4.9 and 1.2 onto N = 24 and 48, dy = 0.42 and 0.21 lambda)
+RESOLVED = 1.0 / 8.0
 
 
 class NotGridConvergedError(GranhydroError, RuntimeError):
@@ -76,13 +89,46 @@ def diverging(changes: list[float], u_y: list[float] | None = None) -> bool:
     Maxwell walls).  ``u_y`` (:func:`transverse_velocity` of each level, between walls): its
     last value must also exceed ``GROWTH`` times the one before.  A change that grows while
     ``u_y`` shrinks is not the waves; it need not be convergence either (the 5 lambda channels
-    of docs/stability.md §6, "What it does not see", are not refused).
+    of docs/stability.md §6), which :func:`unresolved` catches when it stays large.
     """
     grows = (len(changes) >= 2 and changes[-1] > FLOOR
              and changes[-1] > GROWTH * max(changes[-3:-1]))
     if u_y is not None and len(u_y) >= 2:
         grows = grows and u_y[-1] > GROWTH * u_y[-2]
     return grows
+
+
+def unresolved(changes: list[float], dy_lambda: list[float]) -> bool:
+    """Whether the last two levels of a grid sequence show no convergence at all.
+
+    ``changes`` (:func:`refinement_change`) and ``dy_lambda`` (each of those levels' cell
+    size in mean free paths): true if the last two changes both exceed :data:`LARGE` on
+    grids at least :data:`RESOLVED` fine.  A convergent second-order sequence that changed
+    by ``LARGE`` changes by about a quarter of it on the next level; two such changes in a
+    row on grids that resolve the mean free path leave the result with an error as large as
+    its fields, whether they grow or not.
+    """
+    return (len(changes) >= 2 and min(changes[-2:]) > LARGE
+            and max(dy_lambda[-2:]) <= RESOLVED)
+
+
+def unresolved_message(level: str, Ns: list[int], changes: list[float], field: str,
+                       dy_lambda: float, H_lambda: float | None) -> str:
+    """What :class:`NotGridConvergedError` says for :func:`unresolved`: the two changes,
+    the grids, the channel and what to do.  ``Ns`` are the last three grid levels."""
+    from ..doclinks import doc
+
+    n0, n1, n2 = Ns[-3:]
+    where = f" in the {H_lambda:.3g} lambda channel" if H_lambda is not None else ""
+    return (f"the steady {level} solution does not converge under grid refinement{where}: "
+            f"its interior changed by {changes[-2]:.3g} and then {changes[-1]:.3g} times the "
+            f"fields' natural size (in {field}) from N = {n0} to {n1} to {n2} (dy = "
+            f"{dy_lambda:.3g} lambda), grids that resolve the mean free path, so its error is "
+            f"as large as the fields themselves ({doc('stability.md', '§6')}). No moment "
+            f"level converges in the narrowest channels measured (5 lambda); "
+            f"solver.method = \"dsmc\" simulates the particles, model.level = \"auto\" "
+            f"escalates past the levels that fail; run.refinement_check = false keeps the "
+            f"solution anyway")
 
 
 def message(level: str, Ns: list[int], changes: list[float], field: str, dy_lambda: float,
