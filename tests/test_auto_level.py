@@ -17,7 +17,7 @@ from granhydro.cli import main as cli
 from granhydro.errors import CaseFileError
 
 #: a cheap dry case between thermal walls (where the levels converge: G14 and R14 agree to
-#: about 0.5 %, G13 and G14 to 3 %)
+#: about 0.5 %)
 DRY = {"model": {"level": "auto", "e": 0.9, "St": "inf", "phi": 0.01},
        "geometry": {"kind": "couette", "H_lambda": 5.0, "N": 25},
        "walls": {"kind": "maxwell", "chi": 1.0, "T_w_star": 1000.0},
@@ -70,7 +70,7 @@ def test_each_quantity_counts_and_a_failed_level_is_skipped():
             raise ValidityError("P not positive definite")
         return {"G14": _vals(100.0, slip=10.0), "R14": _vals(100.5, slip=10.3)}[level]
 
-    me = climb(LADDER, measure, 0.05)
+    me = climb(("G13", "G14", "R14"), measure, 0.05)
     assert me.chosen == "R14" and me.levels[0]["error"] == "P not positive definite"
     assert me.estimate == pytest.approx(0.3 / 10.3, rel=1e-14)
     assert relative_difference(_vals(1.0), _vals(1.0, N1=0.0)) == math.inf
@@ -124,9 +124,10 @@ def test_model_error_round_trips_through_the_file_and_inspect_json(tmp_path, mon
 
 
 def test_run_model_auto_end_to_end_against_separate_level_runs(tmp_path, capsys):
-    """`granhydro run CASE --model auto` on the small dry case (seconds): at accuracy 0.05 it
-    stops at G14, at 0.02 at R14; the estimate equals the relative difference recomputed from
-    separate `--model G13/G14/R14` runs of the same case via `inspect --json`."""
+    """`granhydro run CASE --model auto` on the small dry case (seconds): G14 and R14 agree
+    within 0.02, so at 0.02 and at 0.05 it stops at R14 after running exactly the ladder;
+    the estimate equals the relative difference recomputed from separate `--model G14/R14`
+    runs of the same case via `inspect --json`."""
     raw = {**DRY, "model": {**DRY["model"], "level": "G14"}}
     case = _write_case(tmp_path, raw)
     vals = {}
@@ -140,13 +141,9 @@ def test_run_model_auto_end_to_end_against_separate_level_runs(tmp_path, capsys)
         c, w = s["centre"], s["wall_slip"]
         vals[lv] = [c["T_star"], c["mu_star"], c["N1"],
                     0.5 * (abs(w["lower"]) + abs(w["upper"]))]
-
-    def rel(a, b):
-        return max(abs(x - y) / abs(y) for x, y in zip(vals[a], vals[b]))
-
-    d1, d2 = rel("G13", "G14"), rel("G14", "R14")
-    assert d2 < 0.02 < d1 < 0.05          # the case is the one described above
-    for acc, chosen, est in ((0.05, "G14", d1), (0.02, "R14", d2)):
+    d = max(abs(x - y) / abs(y) for x, y in zip(vals["G14"], vals["R14"]))
+    assert 0.0 < d < 0.02          # the case is the one described above
+    for acc in (0.05, 0.02):
         raw = {**DRY, "model": {**DRY["model"], "level": "G14", "accuracy": acc}}
         case = _write_case(tmp_path, raw, f"case{acc}.toml")
         out = tmp_path / f"auto{acc}.h5"
@@ -155,8 +152,8 @@ def test_run_model_auto_end_to_end_against_separate_level_runs(tmp_path, capsys)
         assert "estimated model error" in capsys.readouterr().out
         assert cli(["inspect", str(out), "--json"]) == 0
         me = json.loads(capsys.readouterr().out)["model_error"]
-        assert me["chosen"] == chosen and me["estimate"] == pytest.approx(est, rel=1e-9)
-        assert [r["level"] for r in me["levels"]] == list(LADDER[:LADDER.index(chosen) + 1])
+        assert me["chosen"] == "R14" and me["estimate"] == pytest.approx(d, rel=1e-9)
+        assert [r["level"] for r in me["levels"]] == ["G14", "R14"]
 
 
 @pytest.mark.parametrize("acc", [0.0, 1.0, -0.1, 2.0, float("inf"), "x", True])
@@ -191,7 +188,7 @@ def test_auto_where_it_cannot_apply_is_refused():
 def test_auto_with_enskog_keeps_the_regularised_level():
     """R14 takes G14's Enskog terms (docs/enskog.md §6): the ladder is the full one."""
     c = case_from_dict({**DRY, "model": {**DRY["model"], "enskog": True}})
-    assert auto_level.ladder(c.model) == ("G13", "G14", "R14")
+    assert auto_level.ladder(c.model) == ("G14", "R14")
 
 
 def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
@@ -217,7 +214,7 @@ def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     assert run.attrs["method"] == "dsmc"
     me = stored_model_error(run.attrs)
     assert [r["level"] for r in me["levels"]] == [*LADDER, "DSMC"]
-    assert all(r["difference"] > 0.2 for r in me["levels"][1:3])
+    assert me["levels"][1]["difference"] > 0.2          # R14 against G14
     with h5py.File(out, "r") as f:
         err = float(np.mean(f["errors/T_star"][()][[4, 5]]))
         dpar = json.loads(f.attrs["dsmc"])["params"]
@@ -242,7 +239,7 @@ def test_disagreeing_levels_escalate_to_a_real_small_dsmc(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "model      DSMC " in text and "chosen DSMC" in text
     assert run.parameters["run"]["T_star"] == pytest.approx(
-        me["levels"][2]["centre"]["T_star"], rel=1e-12)
+        me["levels"][1]["centre"]["T_star"], rel=1e-12)     # R14, the last moment rung
 
 
 def test_auto_with_enskog_escalates_to_the_dilute_dsmc(tmp_path):

@@ -1,6 +1,6 @@
 """``model.level = "auto"``: choose the level of a sheared Couette case by accuracy.
 
-The moment levels of :data:`LADDER` (increasing cost and closure order: G13 -> G14 -> R14)
+The moment levels of :data:`LADDER` (G14 -> R14: Grad's closure, then the regularised one)
 are run one after the other, each with its steady solver (:func:`granhydro.couette.drivers.
 run_case`), and compared on the centre quantities that ``granhydro inspect`` shows
 (:data:`QUANTITIES`: centre T*, mu*, N1 from :func:`granhydro.inspection.centre`, and the
@@ -47,8 +47,13 @@ from typing import Callable
 from . import units
 from .errors import CaseFileError, GranhydroError
 
-#: the moment levels in the order they are tried (cost and closure order increase)
-LADDER = ("G13", "G14", "R14")
+#: the moment levels in the order they are tried: two different closures of the same 14
+#: fields.  G13 is not a rung: it shares Grad's closure (and its transport error) with G14, so
+#: the pair can agree while both are wrong -- measured on the shipped suspension case, G13 and
+#: G14 agree within 0.122 while G14's centre T* is 16 % and its slip 22 % off the DSMC, and
+#: between thermal walls within 0.025 while G14's slip is 13 % off (docs/regularised.md §8);
+#: the uniform-shear ladder (:mod:`granhydro.auto_shear`) left it out for the same reason
+LADDER = ("G14", "R14")
 #: the quantities two levels must agree on (keys of :func:`centre_values`)
 QUANTITIES = units.COUETTE_SUMMARY
 #: the default relative accuracy (``model.accuracy``)
@@ -85,7 +90,7 @@ def check_case(case) -> None:
         raise CaseFileError(f"model.level = \"auto\" needs 'geometry.kind' = \"couette\" (it "
                             f"compares centre and wall-slip values of wall-bounded runs, and in "
                             f"uniform shear R14 equals G14, so that pair would always agree); "
-                            f"got {m.geometry!r}: choose a level (G13, G14, R14)")
+                            f"got {m.geometry!r}: choose a level (G13, G14, R14, A14)")
     if case.method != "moments":
         raise CaseFileError(f"model.level = \"auto\" cannot apply with 'solver.method' = "
                             f"{case.method!r}: the auto level runs the moment levels and "

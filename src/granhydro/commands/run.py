@@ -30,7 +30,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="replace an existing run file (it stays until the new run finishes)")
     p.add_argument("--model", choices=[lv.name for lv in levels] + ["auto"],
                    help="override model.level (auto: the cheapest level whose neighbour on the "
-                        "ladder G13 -> G14 -> R14 -> DSMC agrees within model.accuracy)")
+                        "ladder G14 -> R14 -> DSMC agrees within model.accuracy)")
     p.add_argument("--sources", choices=sources, help="override model.sources")
     p.add_argument("--N", type=int, help="override geometry.N")
     p.add_argument("--t-end", type=float,
