@@ -310,3 +310,18 @@ def test_auto_dsmc_rung_with_replicas(tmp_path):
     # the auto level's target is the accuracy; the case's cap applies to it
     assert js["params"]["target_error"] == 0.05
     assert max(d["replica_t_average"]) <= 1000.0 * 1.01
+
+
+def test_a_fixed_level_run_says_its_model_error_is_not_estimated(tmp_path, capsys):
+    """A Couette moment run at a fixed level ends with the line saying that its closure's
+    error is not estimated (and how to get an estimate); an auto run prints its estimate
+    instead."""
+    raw = {**DRY, "model": {**DRY["model"], "level": "G14"}}
+    case = _write_case(tmp_path, raw)
+    assert cli(["run", str(case), "--out", str(tmp_path / "g14.h5"), "--no-plot"]) == 0
+    out = capsys.readouterr().out
+    assert "model error not estimated at a fixed level (G14); --model auto" in out
+    assert cli(["run", str(case), "--model", "auto", "--out", str(tmp_path / "a.h5"),
+                "--no-plot"]) == 0
+    out = capsys.readouterr().out
+    assert "estimated model error" in out and "not estimated" not in out

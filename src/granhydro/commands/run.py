@@ -144,6 +144,15 @@ def _run_sheared(args: argparse.Namespace, progress, figure) -> int:
     tail = "" if case.method == "dsmc" else f"; wall time {summ.wall_time:.2f} s"
     print(f"{out}: {head}; centre T*={c['T_star']:.5g} mu*={c['mu_star']:.5g} "
           f"N1={c['N1']:.4f} N2={c['N2']:.4f}{tail}")
+    quiet = getattr(args, "quiet", False)
+    if case.method == "moments" and m.geometry == "couette" and not quiet \
+            and res.attrs.get("model_error") is None:
+        # a fixed level's result carries its closure's error, which no grid check sees
+        from ..doclinks import DOCS_LOCATION
+
+        print(f"{out}: model error not estimated at a fixed level ({m.level}); --model auto "
+              f"compares two closures and escalates to the DSMC (each level against the "
+              f"DSMC: docs/dsmc.md, docs/regularised.md §8, in {DOCS_LOCATION})")
     return 0
 
 
