@@ -53,23 +53,27 @@ def _dense_jacobian(scheme, V, scale):
 @pytest.mark.parametrize("level,geometry,walls", [("G14", "couette", "specular"),
                                                   ("G13", "couette", "maxwell"),
                                                   ("G10", "uniform_shear", "specular"),
-                                                  ("G14", "uniform_shear", "specular")])
+                                                  ("G14", "uniform_shear", "specular"),
+                                                  ("R14", "couette", "maxwell"),
+                                                  ("A14", "couette", "specular")])
 def test_coloured_jacobian_equals_column_differences(level, geometry, walls, rng):
-    """The compiled 5-colour Jacobian (order 2 and 4) equals the Jacobian from perturbing
-    one unknown at a time, and the dense one has no entry outside the stencil the scheme
+    """The compiled Jacobian (coloured differences of the transport plus the cells' own
+    source Jacobians; orders 1, 2 and 4) equals the Jacobian from perturbing one unknown at a
+    time in the whole rate, and the dense one has no entry outside the stencil the scheme
     declares (kernels.stencil_radius: cells i-2..i+2; wrapped in the periodic cell)."""
+    sources = "exact" if level.startswith("A") else "second"
     m = CouetteModel(level=level, geometry=geometry, walls=walls, H=3 * LAM, N=11, e=0.8,
-                     St=10.0, limiter="central", T_w_star=200.0)
+                     St=10.0, limiter="central", T_w_star=200.0, sources=sources)
     scheme = CouetteScheme(m, steady=True)
     U = _perturbed_state(m, rng)
     V = scheme.hybrid(U)
     sc = field_scales(U, m.fields)
     Jref = _dense_jacobian(scheme, V, sc)
     ref_scale = np.max(np.abs(Jref))
-    for order in (2, 4):
+    for order, tol in ((1, 1e-5), (2, 1e-6), (4, 1e-6)):
         J = nw.jacobian(scheme, V, sc).toarray() if order == 2 else nw.blocks_to_sparse(
-            nw.jacobian_blocks(scheme, V, sc, order=4), m.periodic).toarray()
-        assert np.max(np.abs(J - Jref)) < 1e-6 * ref_scale
+            nw.jacobian_blocks(scheme, V, sc, order=order), m.periodic).toarray()
+        assert np.max(np.abs(J - Jref)) < tol * ref_scale
     r = stencil_radius(m.code, LIMITERS["central"])
     nf, N = V.shape
     cell = np.tile(np.arange(N), nf)

@@ -193,7 +193,19 @@ def primitive_to_hybrid(U, V):
 @njit(cache=True, nogil=True)
 def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas, inv_tau,
         e, sigma, m, g0, second, limiter, damping, damping_onset, out):
-    """Time derivative ``out = dV/dt`` of the hybrid variables ``V`` (nf, N).
+    """Time derivative ``out = dV/dt`` of the hybrid variables ``V`` (nf, N): transport and
+    the cells' local sources (:func:`rate_parts` with both)."""
+    rate_parts(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
+               inv_tau, e, sigma, m, g0, second, limiter, damping, damping_onset, True, out)
+
+
+@njit(cache=True, nogil=True)
+def rate_parts(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
+               inv_tau, e, sigma, m, g0, second, limiter, damping, damping_onset, sources, out):
+    """Time derivative ``out = dV/dt`` of the hybrid variables ``V`` (nf, N); with
+    ``sources = False`` without the cells' local sources (collisional production and drag,
+    :func:`cell_source`), whose Jacobian is block diagonal and is taken cell by cell
+    (:func:`granhydro.couette.newton.banded_jacobian`).
 
     Parameters
     ----------
@@ -296,13 +308,28 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
         for k in range(nf):
             du[k] = (Ub[k, i + 1] - Ub[k, i]) / dy
         transport(level, ui, du, tr)
-        hybrid_source(level, ui, gamma_gas * y[i], inv_tau, e, sigma, m, g0, second, prod, src)
+        if sources:
+            hybrid_source(level, ui, gamma_gas * y[i], inv_tau, e, sigma, m, g0, second, prod,
+                          src)
+        else:
+            src[:] = 0.0
         for k in range(3):
             out[k, i] = -(Fm[k, i + 1] - Fm[k, i]) / dy + src[k]
         for k in range(3, nf):
             out[k, i] = -tr[k] + (D[k, i + 1] - D[k, i]) / dy + src[k]
         if reg:
             regularised_rate(Fr, i, ui, dy, out)
+
+
+@njit(cache=True, nogil=True)
+def cell_source(level, v, v_x, inv_tau, e, sigma, m, g0, second, prod, u, out):
+    """The local source of one cell of :func:`rhs` (``out``, hybrid rows) at its hybrid
+    state ``v`` (``u``: work array for the primitive state, ``prod``: for the productions)."""
+    for k in range(v.shape[0]):
+        u[k] = v[k]
+    u[1] = v[1] / v[0]
+    u[2] = v[2] / v[0]
+    hybrid_source(level, u, v_x, inv_tau, e, sigma, m, g0, second, prod, out)
 
 
 @njit(cache=True, nogil=True)

@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import GranhydroError
-from .kernels import rhs
+from .kernels import N_PRODUCTIONS, cell_source, rate_parts
 from .model import CouetteModel
 from .scheme import CouetteScheme
 from .state import check_validity, field_scales, steady_residual
@@ -98,13 +98,26 @@ def banded_jacobian(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamm
     ``Jb[i, radius + d, a, k] = dR[a, i] / dV[k, i + d]`` (``d = -radius .. radius``, cell
     indices modulo ``N`` if ``periodic``; entries outside the domain are not written: pass
     ``Jb`` zeroed).  ``h[k]`` is the step of field ``k``; the derivative is ``sum_n weights[n] R(V + offsets[n] h e_k) / h``
-    over all cells of one colour at once (:data:`FD_STENCILS`; an offset 0 uses ``R0``, the
-    rate at ``V``).  Cost: ``ncol nf`` rate evaluations per non-zero offset.
+    (:data:`FD_STENCILS`; an offset 0 uses the rate at ``V``).  Two parts: the transport
+    (fluxes, reconstruction, regularised terms) over all cells of one colour at once, ``ncol
+    nf`` evaluations of the rate without the local sources per non-zero offset; the local
+    sources (collisional production and drag, :func:`~granhydro.couette.kernels.cell_source`)
+    cell by cell into the diagonal block, ``nf`` source evaluations per cell and offset
+    instead of ``ncol nf`` (the productions of A10/A14 cost 14-40 us per cell, the transport
+    far less).  ``R0`` is not read (kept for the call's shape).
     """
     nf, N = V.shape
     Vp = V.copy()
     Rp = np.empty_like(V)
     acc = np.empty_like(V)
+    Rt = np.empty_like(V)
+    has_zero = False
+    for n in range(offsets.shape[0]):
+        if offsets[n] == 0.0:
+            has_zero = True
+    if has_zero:  # the transport rate at V, for the stencil's zero offset
+        rate_parts(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_gas,
+                   inv_tau, e, sigma, m, g0, second, limiter, damping, damping_onset, False, Rt)
     for k in range(nf):
         hk = h[k]
         for c in range(ncol):
@@ -114,12 +127,13 @@ def banded_jacobian(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamm
                 if offsets[n] == 0.0:
                     for a in range(nf):
                         for i in range(N):
-                            acc[a, i] += w * R0[a, i]
+                            acc[a, i] += w * Rt[a, i]
                     continue
                 for j in range(c, N, ncol):
                     Vp[k, j] = V[k, j] + offsets[n] * hk
-                rhs(Vp, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_gas,
-                    inv_tau, e, sigma, m, g0, second, limiter, damping, damping_onset, Rp)
+                rate_parts(Vp, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_gas,
+                           inv_tau, e, sigma, m, g0, second, limiter, damping, damping_onset,
+                           False, Rp)
                 for a in range(nf):
                     for i in range(N):
                         acc[a, i] += w * Rp[a, i]
@@ -133,6 +147,27 @@ def banded_jacobian(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamm
                         continue
                     for a in range(nf):
                         Jb[i, radius + d, a, k] = acc[a, i] / hk
+    # the local sources: block diagonal
+    prod = np.empty(N_PRODUCTIONS)
+    u = np.empty(nf)
+    x = np.empty(nf)
+    f = np.empty(nf)
+    sacc = np.empty(nf)
+    for i in range(N):
+        vx = gamma_gas * y[i]
+        for a in range(nf):
+            x[a] = V[a, i]
+        for k in range(nf):
+            hk = h[k]
+            sacc[:] = 0.0
+            for n in range(offsets.shape[0]):
+                x[k] = V[k, i] + offsets[n] * hk
+                cell_source(level, x, vx, inv_tau, e, sigma, m, g0, second, prod, u, f)
+                for a in range(nf):
+                    sacc[a] += weights[n] * f[a]
+            x[k] = V[k, i]
+            for a in range(nf):
+                Jb[i, radius, a, k] += sacc[a] / hk
     return 0
 
 

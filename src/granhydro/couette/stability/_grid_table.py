@@ -9,7 +9,7 @@ interpolation errors at the midpoints of the edges along e and along 1/St.
 from math import nan
 
 #: per level: table.table_key of the kernels and analysis the entries came from
-KEYS = {'A14': '0c008905567f0638', 'G13': '490ad5a4e03571e5', 'G14': '24444e358085a966', 'R14': '1b9002cafe90b1b7'}
+KEYS = {'A14': 'fb284f0a474f7fa8', 'G13': '9957bf0c13cef80f', 'G14': '09274c6110d169f7', 'R14': '5dd3612f03838a0d'}
 TABLE = {
     ('G13', 'linear', 'none'): (
       (
