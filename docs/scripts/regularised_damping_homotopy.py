@@ -7,7 +7,9 @@ gradient terms: ``kurtosis_flux_nonequilibrium``), ``zero`` (no kurtosis flux), 
 or ``no_Pi_dT`` (R14's flux without one of the two parts of its temperature term, last term
 of (R10): ``kurtosis_flux_no_alpha2_dT``, ``kurtosis_flux_no_Pi_dT``; it has no density
 term), ``alpha2_dT_x<c>`` (R14's flux with its alpha2 d T term scaled by c, e.g.
-``alpha2_dT_x0.5``).  ``--N n`` sets the grid (default 500), ``--damped-only`` prints only the damped
+``alpha2_dT_x0.5``), or a derived alternative of docs/scripts/_yform_variants.py
+(``homogeneous_alpha2``, ``homogeneous``, ``couplings``, ``couplings_qY``, ``couplings_PR``;
+docs/regularised.md §5, "Derived alternatives to the alpha2 d theta term").  ``--N n`` sets the grid (default 500), ``--damped-only`` prints only the damped
 steady state's centre T* (the N = 200 comparison with DSMC).  From the
 damped steady state on N (500: dy = 0.04 lambda) the steady scheme's damping factor is
 lowered step by step to 0, each Newton solve starting from the last; prints the centre T*,
@@ -17,6 +19,8 @@ kernels, so each needs its own numba cache directory (first run compiles, ~1 min
 import sys, dataclasses, time, numpy as np
 import granhydro.couette.kernels as K
 import granhydro.levels._regularised_generated as RG
+from pathlib import Path
+import _yform_variants as YV
 args = sys.argv[1:]
 variant = args[0] if args and not args[0].startswith("--") else "R14"
 N = int(args[args.index("--N") + 1]) if "--N" in args else 500
@@ -32,6 +36,19 @@ if variant.startswith("alpha2_dT_x"):
         y0 = rest(u, du, e, sigma, m, g0)
         return y0 + c * (full(u, du, e, sigma, m, g0) - y0)
     K.kurtosis_flux = _scaled
+elif variant in YV.HOMOGENEOUS:
+    from granhydro.case import load_case as _load
+    _case = _load(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
+    K.kurtosis_flux = YV.kurtosis_variant(variant, _case.model)
+    print(variant, "uniform-shear alpha2_0, (Pi_yy/p)_0:",
+          " ".join(f"{x:.5f}" for x in YV.uniform_shear_reference(_case.model)), flush=True)
+elif variant in YV.COUPLINGS:
+    from granhydro.case import load_case as _load
+    _case = _load(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
+    YV.install_couplings(K, variant, _case.model.e)
+    print(variant, "kappa_PR, kappa_qY, rate factors of R, Y:",
+          " ".join(f"{x:.5f}" for x in YV.coupling_coefficients(_case.model.e, variant)),
+          flush=True)
 elif variant not in VARIANTS:
     raise SystemExit(f"unknown variant {variant!r}; expected one of {sorted(VARIANTS)}")
 if VARIANTS.get(variant):

@@ -18,6 +18,8 @@ and 3e6, where numpy gives -0.080, +0.19 and +2.6), so the scan stops at 1e5.
 A few seconds once compiled.  ``--y-parts``: the same for R14 with its kurtosis flux
 without its temperature term, without one of its two parts (alpha2 d theta, Pi_yy
 d theta) or with the alpha2 d theta part times 0.75 (docs/regularised.md §5).
+``--derived``: the derived alternatives of docs/scripts/_yform_variants.py (docs/regularised.md
+§5, "Derived alternatives to the alpha2 d theta term"), beside R14.
 """
 
 from __future__ import annotations
@@ -71,6 +73,19 @@ def diffusion(u, e, variant, g0=1.0):
     return B @ N
 
 
+def principal(u, e, variant, g0=1.0):
+    """``(A, K)``: the frozen principal part is ``-i k A - k^2 K``.  A variant given as a
+    string (``_yform_variants.COUPLINGS``) adds production couplings, ``A -> A - S N``."""
+    A = transport_jacobian("R14", u)
+    spec = VARIANTS[variant]
+    if isinstance(spec, str):
+        import _yform_variants as YV
+        B, _, _ = D._regularisation("R14", u, e, g0)
+        S, N = YV.coupling_principal_part(u, e, spec, g0)
+        return A - S @ N, B @ N[:7]
+    return A, diffusion(u, e, variant, g0)
+
+
 def worst_growth(U, m, variant):
     """Largest Re s/gamma_dot of -i k A - k^2 B N over the cells, per k; and its cell."""
     k = KS / m.mean_free_path
@@ -78,8 +93,7 @@ def worst_growth(U, m, variant):
     cell = np.zeros(len(k), dtype=int)
     for i in range(U.shape[1]):
         u = np.ascontiguousarray(U[:, i])
-        A = transport_jacobian("R14", u)
-        K = diffusion(u, m.e, variant, m.g0)
+        A, K = principal(u, m.e, variant, m.g0)
         for n, kk in enumerate(k):
             s = np.linalg.eigvals(-1j * kk * A - kk * kk * K).real.max() / m.gamma_dot
             if s > worst[n]:
@@ -104,10 +118,10 @@ def with_heat_flux(e=0.9, St=10.0, fluxes=((0.0, 0.0), (0.02, 0.0), (0.1, 0.0), 
     for ax, ay in fluxes:
         u = U0.copy()
         u[7], u[8] = ax * rho * T**1.5, ay * rho * T**1.5
-        A, J = transport_jacobian("R14", u), source_jacobian(u, e, St)
+        J = source_jacobian(u, e, St)
         row = []
         for name in VARIANTS:
-            K = diffusion(u, e, name)
+            A, K = principal(u, e, name)
             row.append(name + " " + " ".join(
                 f"{np.linalg.eigvals(J - 1j * kk * A - kk * kk * K).real.max() / m.gamma_dot:+.3f}"
                 for kk in k))
@@ -121,6 +135,16 @@ def main() -> None:
         VARIANTS.clear()
         VARIANTS.update(Y_PARTS)
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
+    if "--derived" in sys.argv[1:]:
+        import _yform_variants as YV
+        VARIANTS.clear()
+        VARIANTS["R14"] = (RG.regularised_flux, RG.kurtosis_flux)
+        VARIANTS["Y without alpha2 d theta"] = (RG.regularised_flux,
+                                                RG.kurtosis_flux_no_alpha2_dT)
+        for name in YV.HOMOGENEOUS:
+            VARIANTS[name] = (RG.regularised_flux, YV.kurtosis_variant(name, case.model))
+        for name in YV.COUPLINGS:
+            VARIANTS[name] = name
     print("k lambda:", " ".join(f"{k:g}" for k in KS))
     for state_level in ("G14", "R14"):
         m = dataclasses.replace(case.model, level=state_level, N=200)
