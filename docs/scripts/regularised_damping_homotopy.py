@@ -10,7 +10,10 @@ term), ``alpha2_dT_x<c>`` (R14's flux with its alpha2 d T term scaled by c, e.g.
 ``alpha2_dT_x0.5``), or a derived alternative of docs/scripts/_yform_variants.py
 (``homogeneous_alpha2``, ``homogeneous``, ``couplings``, ``couplings_qY``, ``couplings_PR``;
 docs/regularised.md §5, "Derived alternatives to the alpha2 d theta term").  ``--N n`` sets the grid (default 500), ``--damped-only`` prints only the damped
-steady state's centre T* (the N = 200 comparison with DSMC).  From the
+steady state's centre T* (the N = 200 comparison with DSMC).  ``--frozen`` also prints the
+largest frozen-coefficient growth ``Re s/gamma_dot`` of the variant's principal part
+(docs/scripts/regularised_frozen.py) at ``k lambda`` = 1e3 and 1e5 about the variant's own
+damped state and its last converged state.  From the
 damped steady state on N (500: dy = 0.04 lambda) the steady scheme's damping factor is
 lowered step by step to 0, each Newton solve starting from the last; prints the centre T*,
 the change per step and where Newton fails.  The variants swap a global of the compiled
@@ -68,6 +71,39 @@ m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
 U = steady_state(m, T_star=case.T_star).state
 T=(U[3]+U[4]+U[5])/(3*U[0]); n=U.shape[1]
 print(variant, "N", N, "damped T*", T[n//2-1:n//2+1].mean(), flush=True)
+
+
+def frozen(U, label):
+    """Largest Re s/gamma_dot of the variant's frozen principal part over the cells."""
+    from granhydro.couette.stability import dispersion as D
+    from granhydro.couette.stability.speeds import transport_jacobian
+    worst = []
+    for kl in (1e3, 1e5):
+        k = kl / m.mean_free_path
+        best, cell = -np.inf, -1
+        for i in range(U.shape[1]):
+            u = np.ascontiguousarray(U[:, i])
+            A = transport_jacobian("R14", u)
+            if variant in YV.COUPLINGS:
+                B, _, _ = D._regularisation("R14", u, m.e, m.g0)
+                S, Nm = YV.coupling_principal_part(u, m.e, variant, m.g0)
+                A, Km = A - S @ Nm, B @ Nm[:7]
+            else:
+                B, _, Nm = D._regularisation("R14", u, m.e, m.g0,
+                                             kernels=(RG.regularised_flux, K.kurtosis_flux))
+                Km = B @ Nm
+            g = np.linalg.eigvals(-1j * k * A - k * k * Km).real.max() / m.gamma_dot
+            if g > best:
+                best, cell = g, i
+        worst.append(f"{best:+.3f} (cell {cell})")
+    print(f"  frozen growth about the {label}: k lambda 1e3 {worst[0]}, 1e5 {worst[1]}",
+          flush=True)
+
+
+if "--frozen" in args:
+    import warnings
+    warnings.simplefilter("ignore", RuntimeWarning)
+    frozen(U, "damped state")
 if "--damped-only" in args:
     raise SystemExit(0)
 for f in (2.0, 1.0, 0.5, 0.25, 0.1, 0.03, 0.0):
@@ -83,6 +119,8 @@ for f in (2.0, 1.0, 0.5, 0.25, 0.1, 0.03, 0.0):
 # the last converged state: alpha2 (largest, wall cell) and its grid-scale content
 a2 = U[9]
 rough = lambda f: np.max(np.abs(f[2:] - 2 * f[1:-1] + f[:-2])) / np.max(np.abs(f))  # noqa: E731
+if "--frozen" in args:
+    frozen(U, "last converged state")
 print(f"  last state: largest alpha2 {a2.max():.3f}, wall-cell alpha2 {a2[0]:.3f}, "
       f"grid-scale |second difference|/max: alpha2 {rough(a2):.2e}, T {rough(T):.2e}",
       flush=True)
