@@ -18,7 +18,10 @@ solver of the package.  The variants:
   the rates of ``R = w - 7 T Pi`` and ``Y = rho<C^4 C_i> - 28 theta q_i`` made consistent
   with them (``kappa_R + 7 kappa_PR``, ``kappa_Y + 14 kappa_qY``: the time derivatives of
   the Grad values ``7 T Pi`` and ``28 theta q`` now carry the couplings);
-  ``couplings_qY``/``couplings_PR``: one of the two only.
+  ``couplings_qY``/``couplings_PR``: one of the two only;
+  ``couplings_homogeneous_alpha2``, ``couplings_PR_homogeneous_alpha2``: both couplings, or
+  ``kappa_PR`` only, with the kurtosis flux of ``homogeneous_alpha2``; ``couplings_none``: neither (a check of the swapped kernels: it
+  must give R14).
 
 The ``couplings`` variants need ``R_xx, R_zz`` and ``Y_x``, which the shipped kernels do not
 have; :func:`coupling_kernels` derives them (sympy, about 20 s) into a module in the numba
@@ -38,7 +41,8 @@ from numba import njit
 
 import granhydro.levels._regularised_generated as RG
 
-COUPLINGS = ("couplings", "couplings_qY", "couplings_PR")
+COUPLINGS = ("couplings", "couplings_qY", "couplings_PR", "couplings_homogeneous_alpha2",
+             "couplings_PR_homogeneous_alpha2", "couplings_none")
 HOMOGENEOUS = ("homogeneous_alpha2", "homogeneous")
 NAMES = HOMOGENEOUS + COUPLINGS
 
@@ -148,16 +152,18 @@ def coupling_coefficients(e: float, which: str = "couplings"):
     kqY = sp_ * (e + 1) * (51 * e - 83) / 840
     if which == "couplings_qY":
         kPR = 0.0
-    elif which == "couplings_PR":
+    elif which in ("couplings_PR", "couplings_PR_homogeneous_alpha2"):
         kqY = 0.0
-    elif which != "couplings":
+    elif which == "couplings_none":
+        kPR = kqY = 0.0
+    elif which not in ("couplings", "couplings_homogeneous_alpha2"):
         raise ValueError(f"unknown variant {which!r}")
     _, kR = RG.rates(e)
     kY = RG.kurtosis_rate(e)
     return kPR, kqY, kR / (kR + 7 * kPR), kY / (kY + 14 * kqY)
 
 
-def install_couplings(K, which: str, e: float):
+def install_couplings(K, which: str, e: float, model=None):
     """Swap ``regularised_faces`` and ``regularised_rate`` of ``couette.kernels`` (module
     ``K``, before anything is compiled) for the coupling variant ``which``: the faces carry,
     besides R14's seven moments (R and Y at the consistent rates), the production terms
@@ -166,7 +172,9 @@ def install_couplings(K, which: str, e: float):
     walls only (the main case)."""
     kPR, kqY, fR, fY = coupling_coefficients(e, which)
     extra = coupling_kernels()
-    flux, kflux = RG.regularised_flux, RG.kurtosis_flux
+    flux = RG.regularised_flux
+    kflux = (kurtosis_variant("homogeneous_alpha2", model)
+             if which.endswith("homogeneous_alpha2") else RG.kurtosis_flux)
 
     @njit
     def faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, e, sigma, m, g0):
@@ -212,9 +220,10 @@ def install_couplings(K, which: str, e: float):
 
     K.regularised_faces = faces
     K.regularised_rate = rate
+    K.kurtosis_variant_flux = kflux  # for the frozen analysis of the homotopy script
 
 
-def coupling_principal_part(u, e, which: str, g0: float = 1.0):
+def coupling_principal_part(u, e, which: str, g0: float = 1.0, kflux=None):
     """``(S, N)`` of the coupling variant at the state ``u`` (reduced units): the extended
     regularised moments ``Phi = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy, Y_y, R_xx, R_zz,
     Y_x) = N dU/dy`` (R and Y at the consistent rates) and the production matrix ``S`` (rows
@@ -230,7 +239,7 @@ def coupling_principal_part(u, e, which: str, g0: float = 1.0):
         RG.regularised_flux(u, du, e, 1.0, 1.0, g0, val)
         extra(u, du, e, 1.0, 1.0, g0, ex)
         N[:6, j] = val
-        N[6, j] = RG.kurtosis_flux(u, du, e, 1.0, 1.0, g0)
+        N[6, j] = (RG.kurtosis_flux if kflux is None else kflux)(u, du, e, 1.0, 1.0, g0)
         N[7:, j] = ex
     N[4:6] *= fR
     N[7:9] *= fR

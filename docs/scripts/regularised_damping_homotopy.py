@@ -48,7 +48,7 @@ elif variant in YV.HOMOGENEOUS:
 elif variant in YV.COUPLINGS:
     from granhydro.case import load_case as _load
     _case = _load(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
-    YV.install_couplings(K, variant, _case.model.e)
+    YV.install_couplings(K, variant, _case.model.e, _case.model)
     print(variant, "kappa_PR, kappa_qY, rate factors of R, Y:",
           " ".join(f"{x:.5f}" for x in YV.coupling_coefficients(_case.model.e, variant)),
           flush=True)
@@ -86,7 +86,9 @@ def frozen(U, label):
             A = transport_jacobian("R14", u)
             if variant in YV.COUPLINGS:
                 B, _, _ = D._regularisation("R14", u, m.e, m.g0)
-                S, Nm = YV.coupling_principal_part(u, m.e, variant, m.g0)
+                S, Nm = YV.coupling_principal_part(
+                    u, m.e, variant, m.g0,
+                    kflux=K.kurtosis_variant_flux if hasattr(K, "kurtosis_variant_flux") else None)
                 A, Km = A - S @ Nm, B @ Nm[:7]
             else:
                 B, _, Nm = D._regularisation("R14", u, m.e, m.g0,
