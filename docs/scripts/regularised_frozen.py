@@ -73,6 +73,10 @@ def diffusion(u, e, variant, g0=1.0):
     return B @ N
 
 
+#: the kurtosis flux of the coupling variants that take the homogeneous alpha2 (``--derived``)
+HOMOGENEOUS_KFLUX: dict = {}
+
+
 def principal(u, e, variant, g0=1.0):
     """``(A, K)``: the frozen principal part is ``-i k A - k^2 K``.  A variant given as a
     string (``_yform_variants.COUPLINGS``) adds production couplings, ``A -> A - S N``."""
@@ -81,7 +85,7 @@ def principal(u, e, variant, g0=1.0):
     if isinstance(spec, str):
         import _yform_variants as YV
         B, _, _ = D._regularisation("R14", u, e, g0)
-        S, N = YV.coupling_principal_part(u, e, spec, g0)
+        S, N = YV.coupling_principal_part(u, e, spec, g0, kflux=HOMOGENEOUS_KFLUX.get(spec))
         return A - S @ N, B @ N[:7]
     return A, diffusion(u, e, variant, g0)
 
@@ -145,6 +149,8 @@ def main() -> None:
             VARIANTS[name] = (RG.regularised_flux, YV.kurtosis_variant(name, case.model))
         for name in YV.COUPLINGS:
             VARIANTS[name] = name
+            if name.endswith("homogeneous_alpha2"):
+                HOMOGENEOUS_KFLUX[name] = YV.kurtosis_variant("homogeneous_alpha2", case.model)
     print("k lambda:", " ".join(f"{k:g}" for k in KS))
     for state_level in ("G14", "R14"):
         m = dataclasses.replace(case.model, level=state_level, N=200)
