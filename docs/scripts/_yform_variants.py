@@ -19,8 +19,9 @@ solver of the package.  The variants:
   with them (``kappa_R + 7 kappa_PR``, ``kappa_Y + 14 kappa_qY``: the time derivatives of
   the Grad values ``7 T Pi`` and ``28 theta q`` now carry the couplings);
   ``couplings_qY``/``couplings_PR``: one of the two only;
-  ``couplings_homogeneous_alpha2``, ``couplings_PR_homogeneous_alpha2``: both couplings, or
-  ``kappa_PR`` only, with the kurtosis flux of ``homogeneous_alpha2``; ``couplings_none``: neither (a check of the swapped kernels: it
+  ``couplings_homogeneous_alpha2``, ``couplings_PR_homogeneous_alpha2`` (``..._homogeneous``):
+  both couplings, or ``kappa_PR`` only, with the kurtosis flux of ``homogeneous_alpha2``
+  (``homogeneous``); ``couplings_none``: neither (a check of the swapped kernels: it
   must give R14).
 
 The ``couplings`` variants need ``R_xx, R_zz`` and ``Y_x``, which the shipped kernels do not
@@ -42,7 +43,8 @@ from numba import njit
 import granhydro.levels._regularised_generated as RG
 
 COUPLINGS = ("couplings", "couplings_qY", "couplings_PR", "couplings_homogeneous_alpha2",
-             "couplings_PR_homogeneous_alpha2", "couplings_none")
+             "couplings_PR_homogeneous_alpha2", "couplings_homogeneous",
+             "couplings_PR_homogeneous", "couplings_none")
 HOMOGENEOUS = ("homogeneous_alpha2", "homogeneous")
 NAMES = HOMOGENEOUS + COUPLINGS
 
@@ -152,15 +154,23 @@ def coupling_coefficients(e: float, which: str = "couplings"):
     kqY = sp_ * (e + 1) * (51 * e - 83) / 840
     if which == "couplings_qY":
         kPR = 0.0
-    elif which in ("couplings_PR", "couplings_PR_homogeneous_alpha2"):
+    elif which.startswith("couplings_PR"):
         kqY = 0.0
     elif which == "couplings_none":
         kPR = kqY = 0.0
-    elif which not in ("couplings", "couplings_homogeneous_alpha2"):
+    elif which not in ("couplings", "couplings_homogeneous_alpha2", "couplings_homogeneous"):
         raise ValueError(f"unknown variant {which!r}")
     _, kR = RG.rates(e)
     kY = RG.kurtosis_rate(e)
     return kPR, kqY, kR / (kR + 7 * kPR), kY / (kY + 14 * kqY)
+
+
+def coupling_kurtosis_flux(which: str, model):
+    """The kurtosis flux a coupling variant takes: R14's, or a homogeneous variant's."""
+    for name in ("homogeneous_alpha2", "homogeneous"):
+        if which.endswith("_" + name):
+            return kurtosis_variant(name, model)
+    return RG.kurtosis_flux
 
 
 def install_couplings(K, which: str, e: float, model=None):
@@ -173,8 +183,7 @@ def install_couplings(K, which: str, e: float, model=None):
     kPR, kqY, fR, fY = coupling_coefficients(e, which)
     extra = coupling_kernels()
     flux = RG.regularised_flux
-    kflux = (kurtosis_variant("homogeneous_alpha2", model)
-             if which.endswith("homogeneous_alpha2") else RG.kurtosis_flux)
+    kflux = coupling_kurtosis_flux(which, model)
 
     @njit
     def faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, e, sigma, m, g0):

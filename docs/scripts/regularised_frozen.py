@@ -149,8 +149,7 @@ def main() -> None:
             VARIANTS[name] = (RG.regularised_flux, YV.kurtosis_variant(name, case.model))
         for name in YV.COUPLINGS:
             VARIANTS[name] = name
-            if name.endswith("homogeneous_alpha2"):
-                HOMOGENEOUS_KFLUX[name] = YV.kurtosis_variant("homogeneous_alpha2", case.model)
+            HOMOGENEOUS_KFLUX[name] = YV.coupling_kurtosis_flux(name, case.model)
     print("k lambda:", " ".join(f"{k:g}" for k in KS))
     for state_level in ("G14", "R14"):
         m = dataclasses.replace(case.model, level=state_level, N=200)
