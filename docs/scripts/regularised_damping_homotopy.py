@@ -107,6 +107,13 @@ if "--frozen" in args:
     warnings.simplefilter("ignore", RuntimeWarning)
     frozen(U, "damped state")
 if "--damped-only" in args:
+    from granhydro import inspection, units
+    prof = {f: U[i] for i, f in enumerate(m.fields)}
+    prof["y"] = (np.arange(n) + 0.5) * m.H / n - m.H / 2
+    c = inspection.centre(prof)
+    print(f"  centre mu* {c['mu_star']:.4f}, N1 {c['N1']:.4f}, N2 {c['N2']:.4f}; "
+          f"wall-cell alpha2 {U[9, 0]:.3f}, largest alpha2 {U[9].max():.3f}, "
+          f"wall-cell rho/n {U[0, 0] / units.number_density(m.phi):.2f}", flush=True)
     raise SystemExit(0)
 for f in (2.0, 1.0, 0.5, 0.25, 0.1, 0.03, 0.0):
     t0 = time.time()
