@@ -44,7 +44,7 @@ import granhydro.levels._regularised_generated as RG
 
 COUPLINGS = ("couplings", "couplings_qY", "couplings_PR", "couplings_homogeneous_alpha2",
              "couplings_PR_homogeneous_alpha2", "couplings_homogeneous",
-             "couplings_PR_homogeneous", "couplings_none")
+             "couplings_PR_homogeneous", "couplings_none", "couplings_Rrate_homogeneous_alpha2")
 HOMOGENEOUS = ("homogeneous_alpha2", "homogeneous")
 NAMES = HOMOGENEOUS + COUPLINGS
 
@@ -158,11 +158,17 @@ def coupling_coefficients(e: float, which: str = "couplings"):
         kqY = 0.0
     elif which == "couplings_none":
         kPR = kqY = 0.0
-    elif which not in ("couplings", "couplings_homogeneous_alpha2", "couplings_homogeneous"):
+    elif which not in ("couplings", "couplings_homogeneous_alpha2", "couplings_homogeneous",
+                       "couplings_Rrate_homogeneous_alpha2"):
         raise ValueError(f"unknown variant {which!r}")
+    elif which == "couplings_Rrate_homogeneous_alpha2":
+        kqY = 0.0
     _, kR = RG.rates(e)
     kY = RG.kurtosis_rate(e)
-    return kPR, kqY, kR / (kR + 7 * kPR), kY / (kY + 14 * kqY)
+    fR, fY = kR / (kR + 7 * kPR), kY / (kY + 14 * kqY)
+    if which == "couplings_Rrate_homogeneous_alpha2":
+        kPR = 0.0
+    return kPR, kqY, fR, fY
 
 
 def coupling_kurtosis_flux(which: str, model):
