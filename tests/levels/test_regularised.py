@@ -303,6 +303,21 @@ def test_kurtosis_rate_against_monte_carlo(e):
     assert abs(-m1 - kY) < 4 * s1, (e, -m1, kY, s1)
 
 
+@pytest.mark.parametrize("e", [1.0, 0.7])
+def test_kurtosis_coupling_into_the_heat_flux_against_monte_carlo(e):
+    """kappa_qY of docs/regularised.md §2 (used only by the analyses of §5, "Derived
+    alternatives"): aleph[C^2 C_x] per unit Y_x/T, 2 x 10^6 Monte-Carlo collisions."""
+    sq = lambda c: np.einsum("ni,ni->n", c, c)  # noqa: E731
+    c2x = lambda c: sq(c) * c[:, 0]  # noqa: E731
+    hY = lambda c: c[:, 0] * (sq(c) ** 2 - 14 * sq(c) + 35) / 280  # noqa: E731
+    parts = [_mc_linear_production_wide(c2x, hY, e, 1_000_000, seed) for seed in range(2)]
+    m1 = np.mean([p[0] for p in parts])
+    s1 = math.sqrt(sum(p[1] ** 2 for p in parts)) / len(parts)
+    kqY = SQPI * (1 + e) * (51 * e - 83) / 840
+    assert s1 < 0.03 * abs(kqY), (s1, kqY)
+    assert abs(m1 - kqY) < 4 * s1, (e, m1, kqY, s1)
+
+
 def test_elastic_rates():
     """Elastic hard spheres: nu_m = 3/2 nu0 exactly (as for Maxwell molecules, where the
     ratio to the stress rate is also 3/2); nu_R = 247/168 nu0 (Maxwell: 7/6)."""
