@@ -9,8 +9,9 @@ of (R10): ``kurtosis_flux_no_alpha2_dT``, ``kurtosis_flux_no_Pi_dT``; it has no 
 term), ``alpha2_dT_x<c>`` (R14's flux with its alpha2 d T term scaled by c, e.g.
 ``alpha2_dT_x0.5``), or a derived alternative of docs/scripts/_yform_variants.py
 (``homogeneous_alpha2``, ``homogeneous``, ``couplings``, ``couplings_qY``, ``couplings_PR``;
-docs/regularised.md §5, "Derived alternatives to the alpha2 d theta term").  ``--N n`` sets the grid (default 500), ``--damped-only`` prints only the damped
-steady state's centre T* (the N = 200 comparison with DSMC).  ``--frozen`` also prints the
+docs/regularised.md §5, "Derived alternatives to the alpha2 d theta term").  ``--N n`` sets
+the grid (default 500), ``--damped-only`` prints only the damped steady state's centre T*
+(the N = 200 comparison with DSMC), its centre mu*, N1, N2 and wall values.  ``--frozen`` also prints the
 largest frozen-coefficient growth ``Re s/gamma_dot`` of the variant's principal part
 (docs/scripts/regularised_frozen.py) at ``k lambda`` = 1e3 and 1e5 about the variant's own
 damped state and its last converged state.  From the
