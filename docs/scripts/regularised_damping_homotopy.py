@@ -8,7 +8,8 @@ or ``no_Pi_dT`` (R14's flux without one of the two parts of its temperature term
 of (R10): ``kurtosis_flux_no_alpha2_dT``, ``kurtosis_flux_no_Pi_dT``; it has no density
 term), ``alpha2_dT_x<c>`` (R14's flux with its alpha2 d T term scaled by c, e.g.
 ``alpha2_dT_x0.5``), or a derived alternative of docs/scripts/_yform_variants.py
-(``homogeneous_alpha2``, ``homogeneous``, ``couplings``, ``couplings_qY``, ``couplings_PR``;
+(``homogeneous_alpha2``, ``homogeneous``, ``couplings``, ``couplings_qY``, ``couplings_PR``
+and the combinations listed there;
 docs/regularised.md §5, "Derived alternatives to the alpha2 d theta term").  ``--N n`` sets
 the grid (default 500), ``--damped-only`` prints only the damped steady state's centre T*
 (the N = 200 comparison with DSMC), its centre mu*, N1, N2 and wall values.  ``--frozen`` also prints the
