@@ -139,3 +139,38 @@ def test_sweep_command_table_csv_xarray_and_inspect(tmp_path, capsys):
     assert cli(["inspect", str(tmp_path / "m.h5"), "--json"]) == 0
     js = json.loads(capsys.readouterr().out)
     assert np.isnan(ds["T_star"].values[0]) and js["points"][0]["T_star"] is None
+
+
+def test_couette_rows_say_which_level_made_them(tmp_path):
+    """A steady Couette sweep over model.level = G14 and auto (the cheap dry case where G14
+    and R14 agree): each row names the level that made it (auto: the chosen R14), its
+    estimated model error (NaN at a fixed level, the run file's estimate under auto) and the
+    last change of its grid sequence, as `inspect --json` reports them; the text column
+    opens with xarray."""
+    import xarray as xr
+
+    from granhydro.inspection import summary
+    from granhydro.results import load_run
+    from granhydro.sweep import load_sweep, run_sweep
+
+    (tmp_path / "dry.toml").write_text(
+        '[model]\nlevel = "G14"\ne = 0.9\nSt = "inf"\nphi = 0.01\n[geometry]\nH_lambda = 5.0\n'
+        'N = 25\n[walls]\nkind = "maxwell"\nchi = 1.0\nT_w_star = 1000.0\n'
+        '[initial]\nT_star = 1000.0\n')
+    p = tmp_path / "s.toml"
+    p.write_text('[sweep]\ncase = "dry.toml"\n[values]\n"model.level" = ["G14", "auto"]\n')
+    res = run_sweep(load_sweep(p), client="sequential")
+    assert res.failed == 0
+    fixed, auto = res.rows
+    assert fixed["result_level"] == "G14" and math.isnan(fixed["model_error"])
+    assert auto["result_level"] == "R14"
+    s = summary(load_run(auto["run_file"]))
+    assert auto["model_error"] == s["model_error"]["estimate"] > 0.0
+    for r in (fixed, auto):
+        g = summary(load_run(r["run_file"]))["grid_convergence"]
+        assert r["grid_change"] == g["change"] > 0.0
+    ds = xr.open_dataset(tmp_path / "runs" / "s.h5", engine="h5netcdf")
+    assert list(ds["result_level"].values) == ["G14", "R14"]
+    assert list(ds["level"].values) == ["G14", "auto"]          # the swept key
+    assert (tmp_path / "runs" / "s.csv").read_text().splitlines()[0].endswith(
+        "grid_change,model_error,wall_time,result_level,status,error_kind,error,run_file")

@@ -12,13 +12,20 @@ from pathlib import Path
 
 #: summary columns of each kind (besides the parameters, status, error, wall time)
 COLUMNS = {
-    "couette": ("T_star", "mu_star", "N1", "N2", "slip_lower", "slip_upper", "residual", "t"),
+    "couette": ("T_star", "mu_star", "N1", "N2", "slip_lower", "slip_upper", "residual", "t",
+                "grid_change", "model_error"),
     "shear": ("T_star", "mu_star", "N1", "N2", "alpha2", "T_star_phi2", "gamma_dot_over_nu0",
               "residual"),
     "critical": ("St_c", "T_star_phi2", "N1", "N2", "alpha2"),
 }
+#: text columns of each kind (after the numbers)
+TEXT_COLUMNS = {"couette": ("result_level",), "shear": (), "critical": ()}
 #: units and long names of the summary columns
 COLUMN_INFO = {
+    "grid_change": ("1", "last change of the steady grid sequence (field scales): the size of "
+                         "the discretisation error"),
+    "model_error": ("1", "estimated model error of model.level = auto (NaN at a fixed level)"),
+    "result_level": ("", "level that made the result (the chosen one under auto, or DSMC)"),
     "T_star": ("1", "centre granular temperature T / (gamma_dot sigma/2)^2"),
     "mu_star": ("1", "viscosity -P_xy / (rho_p (gamma_dot sigma/2)^2)"),
     "N1": ("1", "first normal stress difference (P_xx - P_yy)/p"),
@@ -77,6 +84,11 @@ def run_point(kind: str, base: dict, params: dict, run_file: str | None = None,
             slip = s["wall_slip"] or {"lower": math.nan, "upper": math.nan}
             row.update(slip_lower=slip["lower"], slip_upper=slip["upper"],
                        residual=s["residual"], t=s["time"])
+            grid, me = s["grid_convergence"], s["model_error"]
+            row["grid_change"] = grid["change"] if grid else math.nan
+            row["model_error"] = me["estimate"] if me else math.nan
+            row["result_level"] = (me["chosen"] if me else "DSMC" if case.method == "dsmc"
+                            else case.model.level)
             if s["status"] != "finished":
                 row["status"] = s["status"]
         elif kind == "shear":

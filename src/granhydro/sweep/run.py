@@ -27,7 +27,7 @@ import numpy as np
 from .. import __version__
 from ..errors import GranhydroError
 from ..results import RunInterrupted, _acquire, _open_read, _release, json_safe, stop_on_signals
-from .points import COLUMN_INFO, COLUMNS, run_point
+from .points import COLUMN_INFO, COLUMNS, TEXT_COLUMNS, run_point
 from .spec import SweepSpec, _plain
 
 #: seconds between progress log lines when stderr is not a terminal
@@ -280,6 +280,9 @@ def write_table(spec: SweepSpec, done: dict[str, dict]) -> None:
             units, ln = COLUMN_INFO[c]
             put(c, [_float(r.get(c)) for r in rows], units, ln)
         str_t = h5py.string_dtype()
+        for c in TEXT_COLUMNS[spec.kind]:
+            units, ln = COLUMN_INFO[c]
+            put(c, [str(r.get(c, "")) for r in rows], units, ln, dtype=str_t)
         put("status", [str(r.get("status", "")) for r in rows], "",
             "ok | failed | pending | interrupted | unsteady", dtype=str_t)
         put("error_kind", [str(r.get("error_kind", "")) for r in rows], "",
@@ -292,11 +295,13 @@ def write_table(spec: SweepSpec, done: dict[str, dict]) -> None:
     tmpc = spec.csv.with_name(spec.csv.name + ".tmp")
     with open(tmpc, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
-        w.writerow(["point", *(_var(k) for k in spec.axes), *cols, "wall_time", "status",
-                    "error_kind", "error", "run_file"])
+        text = TEXT_COLUMNS[spec.kind]
+        w.writerow(["point", *(_var(k) for k in spec.axes), *cols, "wall_time", *text,
+                    "status", "error_kind", "error", "run_file"])
         for p, r in zip(pts, rows):
             w.writerow([p["index"], *(_plain(p["params"][k]) for k in spec.axes),
                         *(_float(r.get(c)) for c in cols), _float(r.get("wall_time")),
+                        *(r.get(c, "") for c in text),
                         r.get("status", ""), r.get("error_kind", ""), r.get("error", ""),
                         r.get("run_file", "")])
     os.replace(tmpc, spec.csv)
