@@ -42,6 +42,19 @@ seconds); ``--levels`` the Enskog changes of G14 and R14 (g0 = 1, constant and l
 Carnahan–Starling g0) against the stored particle runs at phi = 0.01 and 0.05;
 ``--figure`` draws
 ``docs/figures/dsmc_couette_enskog.png`` from the stored profiles and the moment scheme.
+
+``--case dry_thermal`` takes the dry thermal-wall case instead
+(``cases/couette_dry_thermal_dsmc.toml``: e = 0.9, St = inf, phi = 0.01, H = 10 lambda,
+N = 100, moving Maxwell walls, chi = 1, T_w* = 1000; docs/enskog.md §8.3, "Thermal walls"):
+``--esmc`` (ESMC, ``--g0`` and ``--phi`` as above) and ``--boltzmann`` (Boltzmann DSMC) runs
+go to ``docs/data/dsmc_couette_esmc_dry_thermal.csv`` (rows as in the g0 file, plus the
+wall-cell temperature ``T_wall_star`` and the heat given to the gas by the walls,
+``heat_to_gas``, mean of both walls; a run replaces the earlier rows of the same phi, g0 and
+seed), and ``--levels`` compares them with G14 and R14 of ``cases/couette_dry_thermal.toml``.
+At another ``--phi`` the case keeps H = 10 mean free paths and scales the wall (and initial)
+temperature by ``(0.01/phi)^2``, so that ``T_w/U_w^2`` and the Knudsen number stay those of
+the file (the same Boltzmann problem in the units of lambda and U_w).  The default
+``--case main`` is the main case above, every command and output unchanged.
 """
 
 from __future__ import annotations
@@ -61,6 +74,14 @@ from granhydro.dsmc.couette import run_couette
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "couette_suspension_dsmc.toml"
+#: ``--case``: (DSMC case file, moment case file, default output of the --esmc/--boltzmann rows)
+CASES = {"main": (CASE, ROOT / "cases" / "couette_suspension.toml",
+                  "dsmc_couette_esmc_g0.csv"),
+         "dry_thermal": (ROOT / "cases" / "couette_dry_thermal_dsmc.toml",
+                         ROOT / "cases" / "couette_dry_thermal.toml",
+                         "dsmc_couette_esmc_dry_thermal.csv")}
+#: extra columns of the thermal-wall rows (:func:`_wall_extra`)
+WALL_KEYS = ("T_wall_star", "heat_to_gas")
 KEYS = ("T_star", "mu_star", "N1", "N2", "mu_star_total", "N1_total", "N2_total",
         "Pc_over_P_xy", "Pc_yy_over_P_yy", "wall_slip", "rho_wall_over_n")
 PROFILE = ("rho", "u_x", "T_star", "P_xy", "P_yy", "Pc_xy", "Pc_yy")
@@ -122,6 +143,10 @@ def _centre(r, n_c: int) -> dict[str, float]:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--case", choices=tuple(CASES), default="main",
+                    help="main: couette_suspension_dsmc.toml (specular walls); dry_thermal: "
+                         "couette_dry_thermal_dsmc.toml (Maxwell walls), with --esmc, "
+                         "--boltzmann or --levels")
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--t-average", type=float, default=2000.0)
     ap.add_argument("--centre-cells", type=int, default=2)
@@ -171,7 +196,17 @@ def main(argv=None) -> None:
                ROOT / "docs" / "figures" / "dsmc_couette_enskog.png")
         return
     if a.levels:
-        levels_vs_esmc(N=a.cells, enskog_walls=a.enskog_walls)
+        levels_vs_esmc(N=a.cells, enskog_walls=a.enskog_walls, which=a.case)
+        return
+    if a.case != "main":
+        if not (a.esmc or a.boltzmann):
+            ap.error(f"--case {a.case} needs --esmc, --boltzmann or --levels")
+        if a.seeds < 1:
+            ap.error("--seeds must be at least 1")
+        t_av = a.t_average / (10 if a.quick else 1)
+        name = CASES[a.case][2]
+        esmc_g0(a, t_av, a.out or (Path("/tmp") / name if a.quick
+                                   else ROOT / "docs" / "data" / name))
         return
     if a.moments:
         moments(a.phi, _g0_value(a.g0, 0.01 if a.phi is None else a.phi))
@@ -295,16 +330,33 @@ def esmc(a, case, t_av: float, out: Path) -> None:
             print(f"| {k} | | | {me:.5g} ± {ee:.2g} | |")
 
 
-def _case_at(phi: float | None):
-    """The DSMC case at mean volume fraction ``phi`` (H = 20 mean free paths, as the file)."""
+def _case_at(phi: float | None, which: str = "main"):
+    """The DSMC case ``which`` (:data:`CASES`) at mean volume fraction ``phi`` (H in mean free
+    paths as the file; Maxwell walls: the wall and initial temperatures scaled by
+    ``(phi_file/phi)^2``, so that ``T_w/U_w^2`` stays that of the file)."""
     import tomllib
 
     from granhydro.case import case_from_dict
 
-    raw = tomllib.loads(CASE.read_text())
+    path = CASES[which][0]
+    raw = tomllib.loads(path.read_text())
     if phi is not None:
+        f = (float(raw["model"]["phi"]) / float(phi)) ** 2
         raw["model"]["phi"] = float(phi)
-    return case_from_dict(raw, CASE)
+        if raw["walls"]["kind"] == "maxwell" and f != 1.0:
+            raw["walls"]["T_w_star"] = float(raw["walls"]["T_w_star"]) * f
+            raw["initial"]["T_star"] = float(raw["initial"]["T_star"]) * f
+    return case_from_dict(raw, path)
+
+
+def _wall_extra(r) -> dict[str, float]:
+    """Thermal walls: the wall-cell temperature ``T*`` and the heat the walls give to the gas
+    per area and time (``r.wall[...]["heat_to_gas"]``, the work of the wall shear included),
+    each the mean of the two walls."""
+    T = r.fields["T_star"]
+    return dict(T_wall_star=float(0.5 * (T[0] + T[-1])),
+                heat_to_gas=float(0.5 * (r.wall["lower"]["heat_to_gas"]
+                                         + r.wall["upper"]["heat_to_gas"])))
 
 
 def _g0_value(g0: str, phi: float):
@@ -327,7 +379,9 @@ def esmc_g0(a, t_av: float, out: Path) -> None:
     ``--boltzmann``, Boltzmann DSMC runs) appended to ``out`` (rows of the same phi, g0 and
     seed replaced), and the table of every g0 of that phi against its g0 = 1 ESMC rows (at
     phi = 0.01 the stored ``docs/data/dsmc_couette_esmc.csv``)."""
-    case = _case_at(a.phi)
+    which = getattr(a, "case", "main")
+    case = _case_at(a.phi, which)
+    cols = G0_COLS + (WALL_KEYS if case.model.walls == "maxwell" else ())
     phi = case.model.phi
     d = dict(case.dsmc)
     old = []
@@ -358,8 +412,9 @@ def esmc_g0(a, t_av: float, out: Path) -> None:
                       if prof else [g0, g0])
             row = dict(phi=phi, enskog=ens, g0=g0, seed=seed, t_average=t_av,
                        steady=r.steady, wall_time=time.perf_counter() - t0,
-                       bound_violations=bv, **c, g0_wall=gl[0], g0_centre=gl[1])
-            new.append({k: row[k] for k in G0_COLS})
+                       bound_violations=bv, **c, g0_wall=gl[0], g0_centre=gl[1],
+                       **_wall_extra(r))
+            new.append({k: row[k] for k in cols})
             print(f"{ens} phi={phi:g} g0={g0} seed={seed}: "
                   + ", ".join(f"{k}={c[k]:.5g}" for k in ESMC_KEYS)
                   + f"  ({row['wall_time']:.0f} s, steady={r.steady})", flush=True)
@@ -370,7 +425,7 @@ def esmc_g0(a, t_av: float, out: Path) -> None:
         _write_rows(out, rows)
         old = [{k: str(v) for k, v in r.items()} for r in rows]
     R = [r for r in old if abs(float(r["phi"]) - phi) < 1e-12]
-    if abs(phi - 0.01) < 1e-12:
+    if which == "main" and abs(phi - 0.01) < 1e-12:
         with open(ROOT / "docs" / "data" / "dsmc_couette_esmc.csv", newline="") as f:
             R += [dict(r, phi=str(phi), g0="1.0") for r in csv.DictReader(f)]
 
@@ -390,7 +445,7 @@ def esmc_g0(a, t_av: float, out: Path) -> None:
                                        for e, g in names) + " | "
           + " | ".join(f"ratios to {lab}" for _, lab in refs) + " |")
     print("|---" * (len(names) + 1 + len(refs)) + "|")
-    for k in ESMC_KEYS + ("g0_wall", "g0_centre"):
+    for k in cols[cols.index("bound_violations") + 1:]:
         stats = {nm: ms([r.get(k, "nan") or "nan" for r in groups[nm]]) for nm in names}
         cells = [f"{m:.5g} ± {e:.2g}" if math.isfinite(e) else f"{m:.5g}"
                  for m, e in stats.values()]
@@ -483,19 +538,20 @@ LEVEL_KEYS = ("T_star", "mu_star", "mu_star_total", "N1", "wall_slip", "rho_wall
               "P_yy_wall")
 
 
-def _esmc_groups(phi: float) -> dict[str, list[dict]]:
-    """The stored particle runs of the main case at ``phi`` by collision model: Boltzmann
-    DSMC, ESMC at g0 = 1, at the constant Carnahan–Starling g0 and at the local one
-    (``docs/data/dsmc_couette_esmc_g0.csv``; at phi = 0.01 the Boltzmann runs of §8.2 and the
-    g0 = 1 runs of §8.3 from their own CSVs)."""
+def _esmc_groups(phi: float, which: str = "main") -> dict[str, list[dict]]:
+    """The stored particle runs of the case ``which`` at ``phi`` by collision model: Boltzmann
+    DSMC, ESMC at g0 = 1, at the constant Carnahan–Starling g0 and at the local one (main
+    case: ``docs/data/dsmc_couette_esmc_g0.csv``, at phi = 0.01 the Boltzmann runs of §8.2 and
+    the g0 = 1 runs of §8.3 from their own CSVs; ``dry_thermal``:
+    ``docs/data/dsmc_couette_esmc_dry_thermal.csv``)."""
     from granhydro.kinetics.enskog_sources import g0_carnahan_starling
 
     def raw(name):
         with open(ROOT / "docs" / "data" / name, newline="") as f:
             return list(csv.DictReader(f))
 
-    rows = [r for r in raw("dsmc_couette_esmc_g0.csv") if abs(float(r["phi"]) - phi) < 1e-12]
-    if abs(phi - 0.01) < 1e-12:
+    rows = [r for r in raw(CASES[which][2]) if abs(float(r["phi"]) - phi) < 1e-12]
+    if which == "main" and abs(phi - 0.01) < 1e-12:
         rows += [dict(r, enskog="boltzmann", g0="1.0")
                  for r in raw("dsmc_couette_enskog.csv") if r["enskog"] == "False"]
         rows += [dict(r, g0="1.0") for r in raw("dsmc_couette_esmc.csv")]
@@ -514,13 +570,18 @@ def _esmc_groups(phi: float) -> dict[str, list[dict]]:
 
 
 def _level_values(level: str, phi: float, N: int | None = None,
-                  enskog_walls: str = "continue") -> dict[str, dict[str, float]]:
+                  enskog_walls: str = "continue", which: str = "main",
+                  names: tuple[str, ...] = ("boltzmann", "g0=1", "cs", "local")
+                  ) -> dict[str, dict[str, float]]:
     """Centre and wall values (:func:`_centre`, as for the particles) of the Couette moment
     scheme at ``level``: Boltzmann, Enskog terms at g0 = 1, at the constant Carnahan–Starling
     g0, at the local Carnahan–Starling g0 (``model.g0 = "local"``); ``enskog_walls`` the
     wall treatment of the collisional fluxes (``model.enskog_walls``).  ``P_yy_wall``: the
-    normal stress on the (specular) walls, the momentum flux through the wall faces (kinetic
-    ``P_yy`` of the wall cell, plus its ``P^c_yy`` with the continued fluxes)."""
+    normal stress on the walls, the momentum flux through the wall faces (kinetic ``P_yy`` of
+    the wall cell, plus its ``P^c_yy`` with the continued fluxes).  ``which``: the moment twin
+    of the :data:`CASES` entry, at ``phi`` as :func:`_case_at` (H in mean free paths as the
+    file, Maxwell wall temperature scaled by ``(0.01/phi)^2``); ``names``: the models
+    computed."""
     import dataclasses
     import importlib.util
     from types import SimpleNamespace
@@ -531,17 +592,23 @@ def _level_values(level: str, phi: float, N: int | None = None,
     spec = importlib.util.spec_from_file_location("mec", ROOT / "cases" / "make_enskog_couette.py")
     mec = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mec)
-    case = load_case(ROOT / "cases" / "couette_suspension.toml")
+    case = load_case(CASES[which][1])
+    f = (case.model.phi / phi) ** 2
+    H_lambda = round(case.model.H / case.model.mean_free_path, 9)      # 20 or 10
     m0 = dataclasses.replace(case.model, level=level, phi=phi, N=N or case.model.N,
-                             H=20.0 * units.mean_free_path(units.number_density(phi)),
+                             H=H_lambda * units.mean_free_path(units.number_density(phi)),
                              enskog_walls=enskog_walls)
+    if m0.walls == "maxwell":
+        m0 = dataclasses.replace(m0, T_w_star=m0.T_w_star * f)
     cs = g0_carnahan_starling(phi)
     out = {}
     for name, kw in (("boltzmann", dict(enskog=False, g0=1.0)),
                      ("g0=1", dict(enskog=True, g0=1.0)), ("cs", dict(enskog=True, g0=cs)),
                      ("local", dict(enskog=True, g0=cs, g0_local=True))):
+        if name not in names:
+            continue
         m = dataclasses.replace(m0, **kw)
-        U = steady_state(m, T_star=case.T_star * (0.01 / phi) ** 2).state
+        U = steady_state(m, T_star=case.T_star * f).state
         F = dict(rho=U[0], u_x=U[1], P_xx=U[3], P_yy=U[4], P_zz=U[5], P_xy=U[6])
         wall = 0.5 * (U[4, 0] + U[4, -1])
         if m.enskog:
@@ -553,38 +620,47 @@ def _level_values(level: str, phi: float, N: int | None = None,
         out[name] = _centre(SimpleNamespace(fields=F, y=np.arange(m.N),
                                             params=dict(H=m.H, phi=m.phi)), 2)
         out[name]["P_yy_wall"] = float(wall)
+        T = (U[3] + U[4] + U[5]) / (3.0 * U[0]) / units.shear_unit(units.GAMMA_DOT_REDUCED)
+        out[name]["T_wall_star"] = float(0.5 * (T[0] + T[-1]))
         out[name]["rho_centre_over_n"] = float(U[0, m.N // 2 - 1:m.N // 2 + 1].mean() / m.rho)
     return out
 
 
 def levels_vs_esmc(levels=("G14", "R14"), N: int | None = None,
-                   enskog_walls: str = "continue") -> None:
+                   enskog_walls: str = "continue", which: str = "main") -> None:
     """``--levels``: the ratios of the Enskog changes (g0 = 1 against Boltzmann, constant
     Carnahan–Starling g0 against g0 = 1, local against constant g0) of the particles (stored
     runs; errors combined from the seed scatter) and of the moment levels, at phi = 0.01 and
     0.05 (docs/enskog.md §8.3, "G14 and R14 against the ESMC"); ``N`` cells (default the
-    case's 200)."""
+    case's 200).  ``which = "dry_thermal"``: the thermal-wall case (:data:`CASES`), the
+    models and volume fractions of its stored rows only, and the wall-cell temperature."""
     def ms(rows, k):
         x = np.array([float(r[k]) if r.get(k) not in (None, "") else math.nan for r in rows])
         return x.mean(), x.std(ddof=1) / math.sqrt(x.size)
 
-    print(f"moment scheme: model.enskog_walls = {enskog_walls!r}")
+    print(f"{which} case; moment scheme: model.enskog_walls = {enskog_walls!r}")
+    keys = LEVEL_KEYS + (("T_wall_star",) if which != "main" else ())
     for phi in (0.01, 0.05):
-        part = _esmc_groups(phi)
-        lev = {L: _level_values(L, phi, N, enskog_walls) for L in levels}
+        part = _esmc_groups(phi, which)
+        names = tuple(nm for nm in ("boltzmann", "g0=1", "cs", "local")
+                      if which == "main" or part[nm])
+        ratios = tuple(x for x in LEVEL_RATIOS if x[1] in names and x[2] in names)
+        if not ratios:
+            continue
+        lev = {L: _level_values(L, phi, N, enskog_walls, which, names) for L in levels}
         print(f"\nphi = {phi:g}: centre values (ESMC: mean ± standard error of the seeds)")
         print("| quantity | model | particles | " + " | ".join(levels) + " |")
         print("|---|---|---|" + "---|" * len(levels))
-        for k in LEVEL_KEYS:
-            for name in ("boltzmann", "g0=1", "cs", "local"):
+        for k in keys:
+            for name in names:
                 m, e = ms(part[name], k)
                 print(f"| {k} | {name} | {m:.5g} ± {e:.2g} (n = {len(part[name])}) | "
                       + " | ".join(f"{lev[L][name][k]:.5g}" for L in levels) + " |")
         print(f"\nphi = {phi:g}: ratios")
         print("| quantity | ratio | particles | " + " | ".join(levels) + " |")
         print("|---|---|---|" + "---|" * len(levels))
-        for k in LEVEL_KEYS:
-            for lab, a, b in LEVEL_RATIOS:
+        for k in keys:
+            for lab, a, b in ratios:
                 (ma, ea), (mb, eb) = ms(part[a], k), ms(part[b], k)
                 q = ma / mb
                 eq = abs(q) * math.hypot(ea / ma, eb / mb)
@@ -593,7 +669,7 @@ def levels_vs_esmc(levels=("G14", "R14"), N: int | None = None,
                       + " |", flush=True)
         print("centre density / n of the moment levels (Boltzmann, g0 = 1, CS, local): "
               + "; ".join(f"{L} " + ", ".join(f"{lev[L][nm]['rho_centre_over_n']:.4f}"
-                                                for nm in ("boltzmann", "g0=1", "cs", "local"))
+                                                for nm in names)
                           for L in levels))
 
 
