@@ -411,6 +411,74 @@ def test_mechanical_equilibrium_between_walls(g0):
     assert np.all(F["Pc_yy"] > 0.2 * kin)
 
 
+
+def test_equilibrium_between_resting_thermal_walls():
+    """An elastic gas (e = 1, no drag) between resting Maxwell walls (chi = 1) at T_w, with
+    the collisional transfer near them: thermal equilibrium with the walls, T* = T_w in every
+    cell and no heat through either wall, within 4 standard errors; the total normal stress
+    ``P_yy + P^c_yy`` uniform and equal to the normal stress on the walls (from their hits);
+    and that stress is Enskog's equilibrium pressure (g0 = 1) at the density of the channel
+    centre, ``n T_w (1 + (2 pi/3) n sigma^3)``, within 4 standard errors and 1 % (the
+    density profile of the walls' excluded volume has decayed 5 sigma from them).  The
+    mirror partners stay refused with Maxwell walls."""
+    Tw = 1.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        r = run_couette(1.0, math.inf, 0.1, 12.0, 12, walls="maxwell", chi=1.0, T_w_star=Tw,
+                        wall_speed=0.0, initial_slope=0.0, T0_star=Tw, n_particles=3000,
+                        dt=0.05, t_transient=5.0, t_average=300.0, seed=13, enskog="esmc",
+                        on_unsteady="return")
+    F, E, w = r.fields, r.errors, r.wall
+    assert np.all(np.abs(F["T_star"] - Tw) < 4.0 * E["T_star"]), F["T_star"]
+    for side in ("lower", "upper"):
+        assert abs(w[side]["heat_to_gas"]) < 4.0 * w[side]["heat_to_gas_err"], w[side]
+    pw = 0.5 * (w["lower"]["normal_stress"] + w["upper"]["normal_stress"])
+    pw_e = 0.5 * math.hypot(w["lower"]["normal_stress_err"], w["upper"]["normal_stress_err"])
+    dev = np.abs(F["Ptot_yy"] - pw) / np.hypot(E["Ptot_yy"], pw_e)
+    assert np.all(dev < 4.0), (F["Ptot_yy"], pw)
+    c = slice(5, 7)                              # the two cells at the centre
+    n_c = F["rho"][c].mean()
+    n_e = math.hypot(*E["rho"][c]) / 2
+    T_c = F["T_star"][c].mean()
+    p_ref = n_c * T_c * (1.0 + 2.0 * math.pi / 3.0 * n_c)
+    p_e = p_ref * math.hypot(n_e / n_c, math.hypot(*E["T_star"][c]) / 2 / T_c)
+    assert abs(pw - p_ref) < 4.0 * math.hypot(pw_e, p_e) + 0.01 * p_ref, (pw, p_ref)
+    # the walls' excluded volume: denser next to them than at the centre
+    assert min(F["rho"][0], F["rho"][-1]) > 1.03 * n_c
+    with pytest.raises(ParameterError, match="esmc_walls.*specular"):
+        run_couette(1.0, math.inf, 0.1, 12.0, 4, walls="maxwell", enskog="esmc",
+                    esmc_walls="mirror", n_particles=400, t_average=1.0)
+
+
+@pytest.mark.slow
+def test_sheared_thermal_walls_conserve_momentum_and_energy():
+    """Elastic Couette flow (e = 1, St = inf) between moving Maxwell walls with the ESMC
+    (phi = 0.1, H = 8 sigma ~ 7 lambda): the steady momentum balance makes the total stress
+    uniform, ``P_xy + P^c_xy`` equal to the shear stress each wall exerts and
+    ``P_yy + P^c_yy`` to its normal stress (from the momentum the particles exchange with the
+    walls), and, the collisions conserving energy, the walls' heat to the gas (the work of
+    their shear included) sums to zero over the two walls; all within 4 standard errors (the
+shear work itself is more than ten of them)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        r = run_couette(1.0, math.inf, 0.1, 8.0, 8, walls="maxwell", chi=1.0, T_w_star=50.0,
+                        T0_star=50.0, n_particles=3000, dt=0.02, t_transient=20.0,
+                        t_average=300.0, seed=17, enskog="esmc", on_unsteady="return")
+    assert r.steady
+    F, E, w = r.fields, r.errors, r.wall
+    lo, hi = w["lower"], w["upper"]
+    for comp, key in (("xy", "shear_stress"), ("yy", "normal_stress")):
+        tot, tot_e = F["Ptot_" + comp], E["Ptot_" + comp]
+        for side in (lo, hi):
+            dev = np.abs(tot - side[key]) / np.hypot(tot_e, side[key + "_err"])
+            assert np.all(dev < 4.0), (comp, tot, side[key])
+    assert lo["shear_stress"] < 0 and np.all(F["Pc_xy"] < 0)
+    q = lo["heat_to_gas"] + hi["heat_to_gas"]
+    q_e = math.hypot(lo["heat_to_gas_err"], hi["heat_to_gas_err"])
+    assert abs(q) < 4.0 * q_e, (lo["heat_to_gas"], hi["heat_to_gas"], q_e)
+    # resolved: the work of the wall shear on the gas, taken back as heat, is much larger
+    assert abs(lo["shear_stress"]) * r.params["wall_speed"] > 10.0 * q_e
+
 def test_case_key_model_g0_with_the_esmc(tmp_path):
     """``model.g0`` with ``model.enskog = "esmc"``: a number is the ESMC's constant ``g0``
     (1: the dilute ESMC), ``"local"`` the local Carnahan–Starling one; ``"local"`` without the
