@@ -587,6 +587,7 @@ def _level_values(level: str, phi: float, N: int | None = None,
     from types import SimpleNamespace
 
     from granhydro.couette.drivers import steady_state
+    from granhydro.couette.refinement import NotGridConvergedError
     from granhydro.kinetics.enskog_sources import g0_carnahan_starling
 
     spec = importlib.util.spec_from_file_location("mec", ROOT / "cases" / "make_enskog_couette.py")
@@ -608,11 +609,18 @@ def _level_values(level: str, phi: float, N: int | None = None,
         if name not in names:
             continue
         m = dataclasses.replace(m0, **kw)
-        U = steady_state(m, T_star=case.T_star * f).state
+        try:
+            U = steady_state(m, T_star=case.T_star * f).state
+        except NotGridConvergedError as exc:
+            # reported as nan in the tables (the ill-posed level's standing waves)
+            print(f"{level} {name} phi = {phi:g}, enskog_walls = {enskog_walls!r}: no "
+                  f"grid-converged steady state ({str(exc).split(';')[0]})")
+            U = np.full((7, m.N), math.nan)
         F = dict(rho=U[0], u_x=U[1], P_xx=U[3], P_yy=U[4], P_zz=U[5], P_xy=U[6])
         wall = 0.5 * (U[4, 0] + U[4, -1])
         if m.enskog:
-            pcxy, pcyy = mec.collisional_flux(m, U)
+            pcxy, pcyy = (mec.collisional_flux(m, U) if np.isfinite(U).all()
+                          else (U[0], U[0]))
             z = np.zeros_like(pcxy)
             F.update(Pc_xx=z, Pc_yy=pcyy, Pc_zz=z, Pc_xy=pcxy)   # x and z rows not available
             if enskog_walls.startswith("continue"):
