@@ -168,7 +168,8 @@ def main(argv=None) -> None:
                     help="--esmc --g0/--phi: start at the seed of this index (seed + 1000 i), "
                          "to add seeds to the rows already in the CSV")
     ap.add_argument("--boltzmann", action="store_true",
-                    help="--esmc --phi: Boltzmann DSMC runs instead (reference of the ratios)")
+                    help="--esmc --phi (or --case dry_thermal): Boltzmann DSMC runs instead "
+                         "(reference of the ratios)")
     ap.add_argument("--dt", type=float, default=None,
                     help="--esmc: time step (default: the case's dsmc.dt)")
     ap.add_argument("--out", type=Path, default=None)
