@@ -19,7 +19,11 @@ R14's odd regularised fluxes on a Maxwell wall face (docs/regularised.md §3)::
     m_yxx, m_yyy, m_yzz, R_xy, Y_y = maxwell_regularised_wall(side, rho, u_x, P_xx, P_yy,
                                                              P_zz, q_x, alpha2, u_w, T_w, chi)
 
-(their regularised parts: kinetic value minus G14's full-range average).
+(their regularised parts: kinetic value minus G14's full-range average), and R14's
+kinetic (R13-type) wall conditions, with the face's even regularised moments::
+
+    P_xy, q_y, m_yxx, m_yyy, m_yzz, R_xy, Y_y = maxwell_kinetic_wall(side, rho, u_x, P_xx,
+        P_yy, P_zz, q_x, alpha2, u_w, T_w, chi, m_xyy, R_xx, R_yy, Y_x)
 """
 
 from math import pi, sqrt
@@ -175,5 +179,79 @@ def maxwell_regularised_wall(side, rho, u_x, P_xx, P_yy, P_zz, q_x, alpha2, u_w,
     sgn = -1.0 * side
     return sgn * v[0], sgn * v[1], sgn * v[2], sgn * v[3], sgn * v[4]
 
+
+@njit(cache=True, nogil=True)
+def maxwell_kinetic_g14(rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi, m_xyy, R_xx, R_yy, Y_x):
+    """Lower wall: R14's kinetic (R13-type) wall conditions, ``(n_w, P_xy, q_y, m_yxx, m_yyy, m_yzz, R_xy, Y_y)``
+    (regularised parts for the m, R, Y outputs); see walls.kinetic_regularised_conditions."""
+    x0 = 2*R_yy
+    x1 = 28*Pi_yy
+    x2 = T*x1
+    x3 = T**2
+    x4 = 56*rho
+    x5 = x3*x4
+    x6 = rho*x3
+    x7 = alpha2*x6
+    x8 = 7*x7
+    x9 = T**(-3/2)
+    x10 = (1/56)*x9
+    x11 = 10*R_yy
+    x12 = 140*m_xyy
+    x13 = 56*T
+    x14 = Pi_yy*T
+    x15 = 140*x14
+    x16 = 280*x3
+    x17 = rho*x16
+    x18 = 35*x7
+    x19 = sqrt(2)*chi/(sqrt(pi)*(chi - 2))
+    x20 = x19*x9
+    x21 = (1/280)*x20
+    x22 = 8*R_yy
+    x23 = R_yy*T
+    x24 = Pi_yy*x3
+    x25 = T**3
+    x26 = rho*x25
+    x27 = 224*x6
+    x28 = 112*x14
+    x29 = alpha2*x26
+    x30 = T_w*x7
+    x31 = s**2
+    x32 = x0*x31 - x2*x31 - x31*x5 + x31*x8
+    x33 = T_w*x0
+    x34 = x25*x4
+    x35 = T_w*x5
+    x36 = T_w*x2
+    x37 = 21*x29
+    x38 = T_w*x8
+    x39 = 28*x31
+    x40 = Pi_xx*x16 + 20*R_xx*T
+    x41 = R_yy*T_w
+    x42 = R_yy*x31
+    x43 = x14*x31
+    x44 = 112*T_w
+    x45 = x31*x6
+    x46 = s**3
+    x47 = T_w*s
+    x48 = T_w**2
+    x49 = s**4
+    x50 = T**4*rho
+    return (x10*(-x0 + x2 + x5 - x8)/sqrt(T_w), x21*(T*x12 - Y_x + q_x*x13 - s*x11 + s*x15 + s*x17 - s*x18), (1/112)*x20*(T_w*x22 - T_w*x27 - T_w*x28 + 12*x23 + 168*x24 + 224*x26 + 84*x29 + 28*x30 + x32), x21*(-T*x0 - x1*x3 + x22*x31 - x27*x31 - x28*x31 + x33 + x34 - x35 - x36 + x37 + x38 + x39*x7 + x40), x21*(Pi_yy*T_w*x13 + 24*x23 + 336*x24 - 112*x26 - 42*x29 - 14*x30 - 21*x31*x7 - 4*x41 - 6*x42 + 84*x43 + x44*x6 + 168*x45), -x21*(22*x23 + 308*x24 + x32 - x33 - x34 + x35 + x36 - x37 - x38 + x40), x21*(25*T*Y_x + 616*q_x*x3 + 70*s*x23 - 980*s*x24 - 1960*s*x26 + 245*s*x29 - 210*s*x30 - 60*s*x41 - x11*x46 + x12*x3 + 840*x14*x47 + x15*x46 + x17*x46 - x18*x46 + 1680*x47*x6), -x10*x19*(1008*Pi_yy*x25 - 120*R_yy*x3 - 48*R_yy*x48 - 1568*T_w*x24 - 3136*T_w*x26 + 392*T_w*x29 - 24*T_w*x42 + 336*T_w*x43 + 672*T_w*x45 - 1344*alpha2*x50 - x0*x49 + 672*x14*x48 + x2*x49 + x23*x39 + x23*x44 - 392*x24*x31 - 784*x26*x31 + 98*x29*x31 - 84*x30*x31 + 1344*x48*x6 - 168*x48*x7 + x49*x5 - x49*x8 + 1792*x50))
+
+
+@njit(cache=True, nogil=True)
+def maxwell_kinetic_wall(side, rho, u_x, P_xx, P_yy, P_zz, q_x, alpha2, u_w, T_w, chi,
+                         m_xyy, R_xx, R_yy, Y_x):
+    """``(P_xy, q_y, m_yxx, m_yyy, m_yzz, R_xy, Y_y)`` on the face of a Maxwell wall by
+    R14's kinetic wall conditions, from lab-frame wall-side even data and the face's even
+    regularised moments; odd in y: the upper wall's change sign."""
+    if side != -1 and side != 1:
+        raise ValueError("side must be -1 (lower wall) or +1 (upper wall)")
+    T, Pi_yy, s = _even_data(rho, u_x, P_xx, P_yy, P_zz, u_w)
+    v = maxwell_kinetic_g14(rho, T, P_xx - rho * T, Pi_yy, s, q_x, alpha2, T_w, chi,
+                            m_xyy, R_xx, R_yy, Y_x)
+    sgn = -1.0 * side
+    return (sgn * v[1], sgn * v[2], sgn * v[3], sgn * v[4], sgn * v[5], sgn * v[6],
+            sgn * v[7])
+
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "20bef41dc77a6737"
+INPUTS_HASH = "04a50530a5b764d9"

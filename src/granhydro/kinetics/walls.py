@@ -235,6 +235,78 @@ def regularised_wall_values(side: int = -1) -> dict[str, sp.Expr]:
     return res
 
 
+#: R14's even regularised moments on a wall face that enter its kinetic (R13-type) wall
+#: conditions: m_xyy (= m_yxy), R_xx, R_yy, Y_x (m_xxx drops out by tracelessness)
+KINETIC_EVEN = sp.symbols("m_xyy R_xx R_yy Y_x", real=True)
+#: the odd regularised unknowns of those conditions (m_yzz = -m_yxx - m_yyy)
+KINETIC_ODD = sp.symbols("m_yxx m_yyy R_xy Y_y", real=True)
+_KIN_ARGS = _REG_ARGS + ("m_xyy", "R_xx", "R_yy", "Y_x")
+_KIN_OUTPUTS = ("n_w", "P_xy", "q_y", "m_yxx", "m_yyy", "m_yzz", "R_xy", "Y_y")
+
+
+def regularised_factor() -> sp.Expr:
+    """Bracket ``1 + phi`` of R14's 29-moment distribution at a wall (docs/regularised.md §2):
+    G14's (12) (:func:`grad_factor`) plus ``Phi_m + Phi_R + Phi_Y`` with the regularised
+    moments of plane Couette symmetry (z-odd components zero):
+
+        Phi_m = m_ijk C_i C_j C_k / (6 rho T^3),  Phi_R = R_ij C_i C_j (C^2 - 7T) / (28 rho T^4),
+        Phi_Y = Y_i C_i (C^4 - 14 T C^2 + 35 T^2) / (280 rho T^5),
+
+    ``m`` traceless (``m_xzz = -m_xxx - m_xyy``, ``m_yzz = -m_yxx - m_yyy``), ``R`` traceless
+    (``R_zz = -R_xx - R_yy``).  ``m_xxx`` is a symbol of its own; it drops out of every
+    odd wall balance."""
+    m_xyy, R_xx, R_yy, Y_x = KINETIC_EVEN
+    m_yxx, m_yyy, R_xy, Y_y = KINETIC_ODD
+    m_xxx = sp.Symbol("m_xxx", real=True)
+    m_xzz, m_yzz, R_zz = -m_xxx - m_xyy, -m_yxx - m_yyy, -R_xx - R_yy
+    C2 = Cx**2 + Cy**2 + Cz**2
+    mc = (m_xxx * Cx**3 + 3 * m_yxx * Cx**2 * Cy + 3 * m_xyy * Cx * Cy**2 + m_yyy * Cy**3
+          + 3 * m_xzz * Cx * Cz**2 + 3 * m_yzz * Cy * Cz**2)
+    Rc = R_xx * Cx**2 + R_yy * Cy**2 + R_zz * Cz**2 + 2 * R_xy * Cx * Cy
+    return (grad_factor("G14") + mc / (6 * rho * T**3) + Rc * (C2 - 7 * T) / (28 * rho * T**4)
+            + (Y_x * Cx + Y_y * Cy) * (C2**2 - 14 * T * C2 + 35 * T**2) / (280 * rho * T**5))
+
+
+@lru_cache(maxsize=None)
+def kinetic_regularised_conditions(side: int = -1) -> dict[str, sp.Expr]:
+    """R13-type kinetic wall conditions of R14 (Torrilhon & Struchtrup 2008 style;
+    docs/regularised.md §3).
+
+    Grad's rule ``R[psi] = 0`` for all eight moments odd in ``c_y`` that R14 carries
+    (``c_y, c_x c_y, c^2 c_y`` and the five of :data:`REGULARISED_ODD_MOMENTS`; the
+    ``C_y C_z^2`` balance follows from the others), with R14's 29-moment distribution
+    (:func:`regularised_factor`) for the arriving particles.  The odd regularised moments
+    enter only the full-range moments, the even ones only the half-range integrals, so the
+    seven balances are linear in the seven odd unknowns ``n_w, P_xy, q_y, m_yxx, m_yyy,
+    R_xy, Y_y`` and give them in the even data, now including the face's ``m_xyy, R_xx,
+    R_yy, Y_x``.  At zero even regularised moments ``n_w, P_xy, q_y`` are G14's and the odd
+    regularised moments are ``2/(2 - chi)`` times :func:`regularised_wall_values` (the
+    kinetic value of a single pass with (12) has the factor ``(2 - chi)/2`` of the
+    full-range moment on its arriving half only).
+
+    Returns ``{name: expr}`` for :data:`_KIN_OUTPUTS` (``m_yzz = -m_yxx - m_yyy``), in
+    ``rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi`` and :data:`KINETIC_EVEN`.
+    """
+    if side not in SIDES:
+        raise ParameterError(f"side must be -1 (lower wall) or +1 (upper wall), got {side!r}")
+    f = regularised_factor()
+    a, b = _to_frame("peculiar")
+    psis = [p for _, p in odd_moments("G14", "peculiar")]
+    psis += [p for name, p in REGULARISED_ODD_MOMENTS if name != "m_yzz"]
+    eqs = [sp.expand(_wall_balance(p, f, a, b, side, -side)) for p in psis]
+    unknowns = [n_w, P_xy, q_y, *KINETIC_ODD]
+    sol = sp.solve(eqs, unknowns, dict=True)
+    if len(sol) != 1:
+        raise RuntimeError(f"kinetic regularised wall conditions: expected one solution, got {sol}")
+    sol = sol[0]
+    psi_zz = dict(REGULARISED_ODD_MOMENTS)["m_yzz"]
+    if sp.simplify(sp.expand(_wall_balance(psi_zz, f, a, b, side, -side)).subs(sol)) != 0:
+        raise RuntimeError("kinetic regularised wall conditions: the C_y C_z^2 balance fails")
+    out = {str(k): sp.factor(sp.simplify(sol[k])) for k in unknowns}
+    out["m_yzz"] = sp.factor(sp.simplify(-sol[KINETIC_ODD[0]] - sol[KINETIC_ODD[1]]))
+    return {k: out[k] for k in _KIN_OUTPUTS}
+
+
 def frame_independence(level: str) -> dict[str, sp.Expr]:
     """Differences between the conditions derived with peculiar/lab-frame moments and the
     wall-frame ones, and between the upper wall and the mirrored lower wall (all zero)."""
@@ -304,7 +376,11 @@ def generate_wall_source() -> str:
         "    m_yxx, m_yyy, m_yzz, R_xy, Y_y = maxwell_regularised_wall(side, rho, u_x, P_xx, P_yy,",
         "                                                             P_zz, q_x, alpha2, u_w, T_w, chi)",
         "",
-        "(their regularised parts: kinetic value minus G14's full-range average).",
+        "(their regularised parts: kinetic value minus G14's full-range average), and R14's",
+        "kinetic (R13-type) wall conditions, with the face's even regularised moments::",
+        "",
+        "    P_xy, q_y, m_yxx, m_yyy, m_yzz, R_xy, Y_y = maxwell_kinetic_wall(side, rho, u_x, P_xx,",
+        "        P_yy, P_zz, q_x, alpha2, u_w, T_w, chi, m_xyy, R_xx, R_yy, Y_x)",
         '"""',
         "",
         "from math import pi, sqrt",
@@ -348,6 +424,7 @@ def generate_wall_source() -> str:
         "    return maxwell_g14(rho, T, Pi_yy, 0.0, 0.0, a2, T_w, 1.0)[0]",
     ]
     body += _regularised_kernel_source()
+    body += _kinetic_kernel_source()
     return "\n".join(header + body) + "\n"
 
 
@@ -386,5 +463,49 @@ def _regularised_kernel_source() -> list[str]:
         "    v = maxwell_regularised_g14(rho, T, P_xx - rho * T, Pi_yy, s, q_x, alpha2, T_w, chi)",
         "    sgn = -1.0 * side",
         "    return sgn * v[0], sgn * v[1], sgn * v[2], sgn * v[3], sgn * v[4]",
+    ]
+    return lines
+
+
+def _kinetic_kernel_source() -> list[str]:
+    """``maxwell_kinetic_g14`` (lower wall) and the entry ``maxwell_kinetic_wall``
+    (:func:`kinetic_regularised_conditions`); checks numerically that the upper wall is the
+    mirror image (odd outputs change sign, ``n_w`` unchanged)."""
+    lo, up = kinetic_regularised_conditions(-1), kinetic_regularised_conditions(1)
+    syms = [rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi, *KINETIC_EVEN]
+    for point in ((1.0, 1.3, 0.2, -0.15, 0.4, 0.3, 0.05, 0.9, 0.7, 0.1, -0.2, 0.15, 0.3),
+                  (0.7, 0.8, -0.1, 0.25, -0.6, -0.2, -0.03, 1.2, 1.0, -0.3, 0.1, -0.05, -0.4)):
+        at = dict(zip(syms, point))
+        for k in lo:
+            a, b = float(lo[k].evalf(subs=at)), float(up[k].evalf(subs=at))
+            ok = abs(a - b) if k == "n_w" else abs(a + b)
+            if ok > 1e-12 * max(1.0, abs(a)):
+                raise RuntimeError(f"kinetic wall condition {k}: upper wall is not the mirror "
+                                   f"image of the lower one ({a} vs {b})")
+    exprs = [lo[k] for k in _KIN_OUTPUTS]
+    subs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations="basic")
+    pr = printer()
+    lines = ["", "", "@njit(cache=True, nogil=True)",
+             f"def maxwell_kinetic_g14({', '.join(_KIN_ARGS)}):",
+             f'    """Lower wall: R14\'s kinetic (R13-type) wall conditions, ``({", ".join(_KIN_OUTPUTS)})``',
+             '    (regularised parts for the m, R, Y outputs); see walls.kinetic_regularised_conditions."""']
+    lines += [f"    {sym} = {pr.doprint(v)}" for sym, v in subs]
+    lines.append(f"    return ({', '.join('0.0' if x == 0 else pr.doprint(x) for x in reduced)})")
+    lines += [
+        "", "",
+        "@njit(cache=True, nogil=True)",
+        "def maxwell_kinetic_wall(side, rho, u_x, P_xx, P_yy, P_zz, q_x, alpha2, u_w, T_w, chi,",
+        "                         m_xyy, R_xx, R_yy, Y_x):",
+        '    """``(P_xy, q_y, m_yxx, m_yyy, m_yzz, R_xy, Y_y)`` on the face of a Maxwell wall by',
+        "    R14's kinetic wall conditions, from lab-frame wall-side even data and the face's even",
+        '    regularised moments; odd in y: the upper wall\'s change sign."""',
+        "    if side != -1 and side != 1:",
+        '        raise ValueError("side must be -1 (lower wall) or +1 (upper wall)")',
+        "    T, Pi_yy, s = _even_data(rho, u_x, P_xx, P_yy, P_zz, u_w)",
+        "    v = maxwell_kinetic_g14(rho, T, P_xx - rho * T, Pi_yy, s, q_x, alpha2, T_w, chi,",
+        "                            m_xyy, R_xx, R_yy, Y_x)",
+        "    sgn = -1.0 * side",
+        "    return (sgn * v[1], sgn * v[2], sgn * v[3], sgn * v[4], sgn * v[5], sgn * v[6],",
+        "            sgn * v[7])",
     ]
     return lines
