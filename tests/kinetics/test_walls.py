@@ -381,3 +381,135 @@ def test_regularised_wall_values_vanish_on_an_equilibrium_wall():
             got = maxwell_regularised_wall(side, 1.2, 0.4, 1.5, 1.5, 1.5, 0.0, 0.0, 0.4, 1.25,
                                            chi)
             assert np.max(np.abs(got)) < 1e-13
+
+
+# --- R14's kinetic (R13-type) wall conditions ------------------------------------------------
+def regularised_bracket(rho, T, Pi, q, a2, m3, R, Y):
+    """1 + phi of R14's 29-moment distribution (docs/regularised.md §2), plain numpy: (12)
+    plus Phi_m, Phi_R, Phi_Y; ``m3`` a dict of the traceless m_ijk components (sorted index
+    names, z-odd ones zero), ``R`` a symmetric traceless 3x3 list, ``Y`` a 3-vector."""
+    base = grad_bracket(rho, T, Pi, q, a2)
+
+    def bracket(cx, cy, cz):
+        C = (cx, cy, cz)
+        C2 = cx * cx + cy * cy + cz * cz
+        mc = (m3["xxx"] * cx**3 + 3 * m3["xxy"] * cx * cx * cy + 3 * m3["xyy"] * cx * cy * cy
+              + m3["yyy"] * cy**3 + 3 * m3["xzz"] * cx * cz * cz + 3 * m3["yzz"] * cy * cz * cz)
+        rc = sum(R[i][j] * C[i] * C[j] for i in range(3) for j in range(3))
+        yc = sum(Y[i] * C[i] for i in range(3))
+        return (base(cx, cy, cz) + mc / (6 * rho * T**3) + rc * (C2 - 7 * T) / (28 * rho * T**4)
+                + yc * (C2 * C2 - 14 * T * C2 + 35 * T * T) / (280 * rho * T**5))
+    return bracket
+
+
+def _kinetic_case(rng):
+    st = random_state(rng, "G14")
+    rho = st["rho"]
+    T = (st["P_xx"] + st["P_yy"] + st["P_zz"]) / (3 * rho)
+    p = rho * T
+    ev = {"m_xyy": rng.uniform(-0.1, 0.1) * p * T**0.5, "R_xx": rng.uniform(-0.3, 0.3) * p * T,
+          "R_yy": rng.uniform(-0.3, 0.3) * p * T, "Y_x": rng.uniform(-0.5, 0.5) * p * T**1.5,
+          "m_xxx": rng.uniform(-0.1, 0.1) * p * T**0.5}
+    return st, ev
+
+
+def _kinetic_values(st, ev, side):
+    from granhydro.kinetics._walls_generated import maxwell_kinetic_g14, maxwell_kinetic_wall
+
+    got = maxwell_kinetic_wall(side, st["rho"], st["u_x"], st["P_xx"], st["P_yy"], st["P_zz"],
+                               st["q_x"], st["alpha2"], st["u_w"], st["T_w"], st["chi"],
+                               ev["m_xyy"], ev["R_xx"], ev["R_yy"], ev["Y_x"])
+    rho = st["rho"]
+    T = (st["P_xx"] + st["P_yy"] + st["P_zz"]) / (3 * rho)
+    n_w = maxwell_kinetic_g14(rho, T, st["P_xx"] - rho * T, st["P_yy"] - rho * T,
+                              st["u_x"] - st["u_w"], st["q_x"], st["alpha2"], st["T_w"],
+                              st["chi"], ev["m_xyy"], ev["R_xx"], ev["R_yy"], ev["Y_x"])[0]
+    return n_w, got
+
+
+def _kinetic_residuals(st, ev, side, n_w, got):
+    """Maxwell's balance (full - arriving - re-emitted) of the eight odd moments, by the
+    quadrature above, with R14's 29-moment distribution carrying the wall values ``got``."""
+    P_xy, q_y, m_yxx, m_yyy, m_yzz, R_xy, Y_y = got
+    rho = st["rho"]
+    T = (st["P_xx"] + st["P_yy"] + st["P_zz"]) / (3 * rho)
+    p = rho * T
+    Pi = [[st["P_xx"] - p, P_xy, 0.0], [P_xy, st["P_yy"] - p, 0.0], [0.0, 0.0, st["P_zz"] - p]]
+    m3 = {"xxx": ev["m_xxx"], "xxy": m_yxx, "xyy": ev["m_xyy"], "yyy": m_yyy,
+          "xzz": -ev["m_xxx"] - ev["m_xyy"], "yzz": m_yzz}
+    R = [[ev["R_xx"], R_xy, 0.0], [R_xy, ev["R_yy"], 0.0], [0.0, 0.0, -ev["R_xx"] - ev["R_yy"]]]
+    f = regularised_bracket(rho, T, Pi, (st["q_x"], q_y, 0.0), st["alpha2"], m3, R,
+                            (ev["Y_x"], Y_y, 0.0))
+    s = st["u_x"] - st["u_w"]
+    v = math.sqrt(T) + abs(s) + math.sqrt(st["T_w"])
+    psis = list(psi_set("G14", "peculiar", s, st["u_w"])) + list(_REG_PSI)
+    degrees = (1, 2, 3, 3, 3, 3, 4, 5)
+    out = []
+    for psi, deg in zip(psis, degrees):
+        full = rho * gaussian_moment(lambda x, y, z: psi(x, y, z) * f(x, y, z), T, 0)
+        inc = rho * gaussian_moment(lambda x, y, z: psi(x, y, z) * f(x, y, z), T, side)
+        mirror = rho * gaussian_moment(lambda x, y, z: psi(x, y, z) * f(x, -y, z), T, -side)
+        wall = n_w * gaussian_moment(lambda x, y, z: psi(x - s, y, z), st["T_w"], -side)
+        out.append((full - inc - st["chi"] * wall - (1 - st["chi"]) * mirror)
+                   / (rho * v ** deg))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("side", (-1, 1))
+def test_kinetic_wall_conditions_by_quadrature(side):
+    """R14's kinetic wall conditions (``maxwell_kinetic_wall``) make every odd moment's Maxwell
+    balance vanish, by the independent quadrature above, when the arriving half carries R14's
+    29-moment distribution with the face's even regularised moments (m_xyy, R_xx, R_yy, Y_x
+    and an arbitrary m_xxx, which drops out) and the returned odd ones: 10 random states per
+    wall, scaled residuals < 1e-10 (found: ~1e-16); changing one returned value by 1e-6 of
+    its scale gives a residual > 1e-12."""
+    rng = np.random.default_rng(777 + side)
+    for _ in range(10):
+        st, ev = _kinetic_case(rng)
+        n_w, got = _kinetic_values(st, ev, side)
+        res = _kinetic_residuals(st, ev, side, n_w, got)
+        assert np.max(np.abs(res)) < 1e-10, (res, st, ev)
+        rho = st["rho"]
+        T = (st["P_xx"] + st["P_yy"] + st["P_zz"]) / (3 * rho)
+        scale = (rho * T, rho * T**1.5, rho * T**1.5, rho * T**1.5, rho * T**1.5,
+                 rho * T**2, rho * T**2.5)
+        for k in range(7):
+            bad = list(got)
+            bad[k] += 1e-6 * scale[k]
+            assert np.max(np.abs(_kinetic_residuals(st, ev, side, n_w, bad))) > 1e-12, k
+
+
+@pytest.mark.parametrize("side", (-1, 1))
+def test_kinetic_wall_conditions_without_even_regularised_moments(side):
+    """With the face's even regularised moments zero, the kinetic conditions give G14's
+    ``P_xy, q_y`` and ``2/(2 - chi)`` times the single-pass kinetic values of
+    ``maxwell_regularised_wall`` (the odd moment's own term, arriving half only, carries the
+    factor ``(2 - chi)/2``; docs/regularised.md §3)."""
+    from granhydro.kinetics._walls_generated import maxwell_regularised_wall
+
+    rng = np.random.default_rng(99 + side)
+    zero = {"m_xyy": 0.0, "R_xx": 0.0, "R_yy": 0.0, "Y_x": 0.0, "m_xxx": 0.0}
+    for _ in range(10):
+        st = random_state(rng, "G14")
+        _, got = _kinetic_values(st, zero, side)
+        wv = values(st, "G14", side)
+        old = maxwell_regularised_wall(side, st["rho"], st["u_x"], st["P_xx"], st["P_yy"],
+                                       st["P_zz"], st["q_x"], st["alpha2"], st["u_w"],
+                                       st["T_w"], st["chi"])
+        assert got[0] == pytest.approx(wv.P_xy, rel=1e-12, abs=1e-14)
+        assert got[1] == pytest.approx(wv.q_y, rel=1e-12, abs=1e-14)
+        for k in range(5):
+            assert got[2 + k] == pytest.approx(2 / (2 - st["chi"]) * old[k], rel=1e-10,
+                                               abs=1e-13)
+
+
+def test_kinetic_wall_conditions_vanish_on_an_equilibrium_wall():
+    """A Maxwellian at the wall's temperature and velocity, no even regularised moments: the
+    kinetic conditions give zero for every odd value, at both walls."""
+    zero = {"m_xyy": 0.0, "R_xx": 0.0, "R_yy": 0.0, "Y_x": 0.0, "m_xxx": 0.0}
+    st = {"rho": 1.2, "u_x": 0.4, "P_xx": 1.5, "P_yy": 1.5, "P_zz": 1.5, "q_x": 0.0,
+          "alpha2": 0.0, "u_w": 0.4, "T_w": 1.25}
+    for side in (-1, 1):
+        for chi in (0.3, 1.0):
+            _, got = _kinetic_values(dict(st, chi=chi), zero, side)
+            assert np.max(np.abs(got)) < 1e-13

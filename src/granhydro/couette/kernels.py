@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit
 
 from ..geometry import BC_MAXWELL, BC_PERIODIC
+from ..kinetics._walls_generated import maxwell_kinetic_wall
 from ..levels._generated import (ODD_INDEX, SPEED_FACTOR, SPEED_PYY_ONLY, cons, hybrid_source,
                                  prim, transport, wall_face)
 from ..levels._regularised_generated import REGULARISED, kurtosis_flux, regularised_flux
@@ -57,6 +58,10 @@ WALL_DAMPING_FADE = 1.0
 #: regularised moments (outputs of ``regularised_faces``) odd in y: m_yxx, m_yyy, m_yzz,
 #: R_xy, Y_y (m_yxy and R_yy are even)
 REGULARISED_ODD = (0, 1, 2, 4, 6)
+#: index in a wall's data ``(u_w, T_w, chi[, mode])`` of R14's wall condition for its
+#: regularised moments on a Maxwell wall (docs/regularised.md §3): absent or 0 the Grad-type
+#: condition (odd regularised parts zero), 1 the kinetic (R13-type) conditions
+WALL_REGULARISED_MODE = 3
 
 
 def stencil_radius(level: int, limiter: int) -> int:
@@ -221,6 +226,16 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
         U[1, i + 2] = V[1, i] / V[0, i]
         U[2, i + 2] = V[2, i] / V[0, i]
     fill_ghosts(U, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi)
+    reg = REGULARISED[level_code(level)]
+    # R14's kinetic wall conditions: odd wall values and odd regularised moments of each
+    # Maxwell wall face (row 0 lower, 1 upper: P_xy, q_y, m_yxx, m_yyy, m_yzz, R_xy, Y_y)
+    kin = np.zeros((2, 7))
+    kin_lo = reg and bc_lo == BC_MAXWELL and kinetic_walls(wall_lo)
+    kin_hi = reg and bc_hi == BC_MAXWELL and kinetic_walls(wall_hi)
+    if kin_lo:
+        kinetic_wall(U, level, -1, dy, limiter, wall_lo, e, sigma, m, g0, kin[0])
+    if kin_hi:
+        kinetic_wall(U, level, 1, dy, limiter, wall_hi, e, sigma, m, g0, kin[1])
     Fm = np.empty((3, N + 1))      # mass and momentum face fluxes
     Ub = np.empty((nf, N + 1))     # face averages of the reconstructed states
     D = np.empty((nf, N + 1))      # Rusanov dissipation of the primitive rows
@@ -285,10 +300,15 @@ def rhs(V, y, dy, level, bc_lo, bc_hi, shear_shift, wall_lo, wall_hi, gamma_gas,
     src = np.empty(nf)
     du = np.empty(nf)
     tr = np.zeros(nf)
-    reg = REGULARISED[level_code(level)]
     if reg:
         Fr = regularised_faces(U, Ub, dy, level, bc_lo == BC_MAXWELL, bc_hi == BC_MAXWELL,
                                e, sigma, m, g0)
+        if kin_lo:
+            for n in range(5):
+                Fr[REGULARISED_ODD[n], 0] = kin[0, 2 + n]
+        if kin_hi:
+            for n in range(5):
+                Fr[REGULARISED_ODD[n], N] = kin[1, 2 + n]
     else:
         Fr = np.zeros((7, 1))
     for i in range(N):
@@ -347,6 +367,98 @@ def regularised_faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, e, sigma, m, g0)
             for c in REGULARISED_ODD:
                 Fr[c, j] = 0.0
     return Fr
+
+
+@njit(cache=True, nogil=True)
+def kinetic_walls(wall):
+    """Whether a wall's data ask for R14's kinetic wall conditions
+    (:data:`WALL_REGULARISED_MODE`)."""
+    return wall.shape[0] > WALL_REGULARISED_MODE and wall[WALL_REGULARISED_MODE] == 1.0
+
+
+@njit(cache=True, nogil=True)
+def _kinetic_residual(U, level, side, dy, limiter, wall, e, sigma, m, g0, x, res):
+    """``res = K(x) - x`` of R14's kinetic wall conditions on a Maxwell wall face for the
+    trial wall values ``x = (P_xy, q_y)``; ``res[2:]`` the odd regularised moments.
+
+    The face's even regularised moments m_xyy (= m_yxy) and R_yy are those of
+    :func:`regularised_faces` on that face (face average of the reconstructed states, whose
+    odd fields equal the wall values; one-sided gradients), evaluated with ``x``; ``K`` is
+    ``kinetics._walls_generated.maxwell_kinetic_wall`` at the wall state of :func:`_wall`
+    with R_xx = Y_x = 0 (not carried by the scheme)."""
+    nf = U.shape[0]
+    M = U.shape[1]
+    N = M - 4
+    if side == -1:
+        a, inner, g_adj, i1, i2, i3, sg = 1, 2, 1, 2, 3, 4, 1.0
+    else:
+        a, inner, g_adj, i1, i2, i3, sg = N + 1, N + 1, N + 2, N + 1, N, N - 1, -1.0
+    ub = np.empty(nf)
+    grad = np.empty(nf)
+    for k in range(nf):
+        sl = _slope(U[k, a - 1], U[k, a], U[k, a + 1], limiter)
+        sr = _slope(U[k, a], U[k, a + 1], U[k, a + 2], limiter)
+        ub[k] = 0.5 * (U[k, a] + 0.5 * sl + U[k, a + 1] - 0.5 * sr)
+        grad[k] = sg * (-2.0 * U[k, i1] + 3.0 * U[k, i2] - U[k, i3]) / dy
+    ub[2], ub[6], ub[8] = 0.0, x[0], x[1]
+    for k in (2, 6, 8):
+        grad[k] = sg * (-8.0 * ub[k] + 9.0 * U[k, i1] - U[k, i2]) / (3.0 * dy)
+    val = np.empty(6)
+    regularised_flux(ub, grad, e, sigma, m, g0, val)
+    w = np.empty(nf)
+    for k in range(nf):
+        w[k] = 0.5 * (U[k, inner] + U[k, g_adj])
+    out = maxwell_kinetic_wall(side, w[0], w[1], w[3], w[4], w[5], w[7], w[9], wall[0],
+                               wall[1], wall[2], val[3], 0.0, val[5], 0.0)
+    for n in range(7):
+        res[n] = out[n]
+    res[0] -= x[0]
+    res[1] -= x[1]
+
+
+@njit(cache=True, nogil=True)
+def kinetic_wall(U, level, side, dy, limiter, wall, e, sigma, m, g0, kin):
+    """R14's kinetic (R13-type) wall conditions on one Maxwell wall (docs/regularised.md §3).
+
+    The wall values ``x = (P_xy, q_y)`` of G14's conditions gain the face's even
+    regularised moments (``walls.kinetic_regularised_conditions``), which in turn depend on
+    ``x`` through the face state and the one-sided gradients of the odd fields.  Both
+    dependences are affine (every term of m_xyy, R_yy is a field times a gradient, and even
+    in y), so ``x = K(x)`` is a 2x2 linear system: its matrix from differences with steps of
+    the wall's pressure scale (exact for an affine map), then Newton steps to round-off.
+    On return the odd ghosts are reflected about ``x``; ``kin`` holds ``x`` and the odd
+    regularised moments (m_yxx, m_yyy, m_yzz, R_xy, Y_y) of the face."""
+    inner, g_adj, g_far, second = (2, 1, 0, 3) if side == -1 else (
+        U.shape[1] - 3, U.shape[1] - 2, U.shape[1] - 1, U.shape[1] - 4)
+    x = np.array([0.5 * (U[6, inner] + U[6, g_adj]), 0.5 * (U[8, inner] + U[8, g_adj])])
+    rho = U[0, inner]
+    T = (U[3, inner] + U[4, inner] + U[5, inner]) / (3.0 * rho)
+    h = np.array([rho * T, rho * T * np.sqrt(T)])
+    r0 = np.empty(7)
+    r1 = np.empty(7)
+    J = np.empty((2, 2))
+    _kinetic_residual(U, level, side, dy, limiter, wall, e, sigma, m, g0, x, r0)
+    for c in range(2):
+        xp = x.copy()
+        xp[c] += h[c]
+        _kinetic_residual(U, level, side, dy, limiter, wall, e, sigma, m, g0, xp, r1)
+        J[0, c] = (r1[0] - r0[0]) / h[c]
+        J[1, c] = (r1[1] - r0[1]) / h[c]
+    det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+    for _ in range(3):
+        dx0 = (J[1, 1] * r0[0] - J[0, 1] * r0[1]) / det
+        dx1 = (J[0, 0] * r0[1] - J[1, 0] * r0[0]) / det
+        x[0] -= dx0
+        x[1] -= dx1
+        _kinetic_residual(U, level, side, dy, limiter, wall, e, sigma, m, g0, x, r0)
+        if abs(r0[0]) <= 1e-14 * h[0] and abs(r0[1]) <= 1e-14 * h[1]:
+            break
+    kin[0], kin[1] = x[0], x[1]
+    for n in range(5):
+        kin[2 + n] = r0[2 + n]
+    for k, v in ((6, x[0]), (8, x[1])):
+        U[k, g_adj] = 2.0 * v - U[k, inner]
+        U[k, g_far] = 2.0 * v - U[k, second]
 
 
 @njit(cache=True, nogil=True)
