@@ -32,7 +32,8 @@ from ..geometry import BC_MAXWELL, BC_PERIODIC
 from ..kinetics._walls_generated import maxwell_kinetic_wall
 from ..levels._generated import (ODD_INDEX, SPEED_FACTOR, SPEED_PYY_ONLY, cons, hybrid_source,
                                  prim, transport, wall_face)
-from ..levels._regularised_generated import REGULARISED, kurtosis_flux, regularised_flux
+from ..levels._regularised_generated import (REGULARISED, kurtosis_flux, regularised_flux,
+                                             regularised_wall_even)
 from ..levels.tags import level_code
 
 LIMITER_NONE, LIMITER_MINMOD, LIMITER_MC, LIMITER_CENTRAL = 0, 1, 2, 3
@@ -383,9 +384,11 @@ def _kinetic_residual(U, level, side, dy, limiter, wall, e, sigma, m, g0, x, res
 
     The face's even regularised moments m_xyy (= m_yxy) and R_yy are those of
     :func:`regularised_faces` on that face (face average of the reconstructed states, whose
-    odd fields equal the wall values; one-sided gradients), evaluated with ``x``; ``K`` is
-    ``kinetics._walls_generated.maxwell_kinetic_wall`` at the wall state of :func:`_wall`
-    with R_xx = Y_x = 0 (not carried by the scheme)."""
+    odd fields equal the wall values; one-sided gradients), evaluated with ``x``, and R_xx
+    comes from the same face data (``regularised_wall_even``); ``K`` is
+    ``kinetics._walls_generated.maxwell_kinetic_wall`` at the wall state of :func:`_wall`.
+    Y_x is set to its Grad value 0: with the face's Y_x the wall slip stops converging under
+    grid refinement (docs/regularised.md §3)."""
     nf = U.shape[0]
     M = U.shape[1]
     N = M - 4
@@ -405,11 +408,13 @@ def _kinetic_residual(U, level, side, dy, limiter, wall, e, sigma, m, g0, x, res
         grad[k] = sg * (-8.0 * ub[k] + 9.0 * U[k, i1] - U[k, i2]) / (3.0 * dy)
     val = np.empty(6)
     regularised_flux(ub, grad, e, sigma, m, g0, val)
+    ev = np.empty(2)
+    regularised_wall_even(ub, grad, e, sigma, m, g0, ev)
     w = np.empty(nf)
     for k in range(nf):
         w[k] = 0.5 * (U[k, inner] + U[k, g_adj])
     out = maxwell_kinetic_wall(side, w[0], w[1], w[3], w[4], w[5], w[7], w[9], wall[0],
-                               wall[1], wall[2], val[3], 0.0, val[5], 0.0)
+                               wall[1], wall[2], val[3], ev[0], val[5], 0.0)
     for n in range(7):
         res[n] = out[n]
     res[0] -= x[0]

@@ -513,5 +513,61 @@ def kurtosis_flux_no_Pi_dT(u, du, e, sigma, m, g0):
     val = -7/27*r0*(d_P_xx*r17 + d_P_xx*r25 + d_P_xx*r28 + d_P_xx*r29 - d_P_xx*r8 + d_P_yy*r17 - d_P_yy*r8 + d_P_zz*r17 + d_P_zz*r25 + d_P_zz*r28 + d_P_zz*r29 - d_P_zz*r8 - 72*d_q_y*q_y - r10*r2 + r10*r34 + r10*r35 + r10*r36 - r10*r4 - r10*r47 - r10*r48 - r10*r5 + r11*r13 + r11*r15 - r11*r41 + 30*r12*r22 + r13*r18 + r13*r21 + r15*r21 + r16*r35 - r16*r36 + r16*r42 + r16*r43 + r16*r44 - r16*r48 - r19*r26 - 8*r19 - r2*r20 + r2*r3 + r2*r9 + r20*r34 - r20*r4 + r20*r42 + r20*r43 + r20*r44 - r20*r47 - r20*r5 - r21*r41 - 120*r22*r45 + r27*r3 + r27*r7 + r27*r9 + r3*r4 + r3*r5 + r30*r31 - r30*r32 - r30*r46 + r31*r33 + r32*r33 - r33*r46 + r37*r38 + r37*r39 + r37*r40 + r4*r9 + r5*r9 + 4*r50*(-2*P_yy + r49)*(d_P_xx + d_P_yy + d_P_zz - d_rho*r50))/nu_Y
     return val
 
+
+@njit(cache=True, nogil=True)
+def regularised_wall_even(u, du, e, sigma, m, g0, out):
+    """out = (R_xx, Y_x) at the state u with gradient du (G14 layout): the even
+    regularised moments that only the kinetic wall conditions of a Maxwell wall face
+    need (docs/regularised.md §3); R14's rules (rho, T gradients kept)."""
+    rho = u[0]
+    u_x = u[1]
+    u_y = u[2]
+    P_xx = u[3]
+    P_yy = u[4]
+    P_zz = u[5]
+    P_xy = u[6]
+    q_x = u[7]
+    q_y = u[8]
+    alpha2 = u[9]
+    d_rho = du[0]
+    d_u_x = du[1]
+    d_u_y = du[2]
+    d_P_xx = du[3]
+    d_P_yy = du[4]
+    d_P_zz = du[5]
+    d_P_xy = du[6]
+    d_q_x = du[7]
+    d_q_y = du[8]
+    d_alpha2 = du[9]
+    T = (P_xx + P_yy + P_zz) / (3.0 * rho)
+    km, kR = rates(e)
+    base = g0 * sigma * sigma * (rho / m) * sqrt(T)
+    nu_R = kR * base
+    nu_Y = kurtosis_rate(e) * base
+    w0 = 1/rho
+    w1 = 3*d_q_y
+    w2 = 4*q_y
+    w3 = P_xx*w0
+    w4 = d_rho*w2
+    w5 = w0*w4
+    w6 = 4*P_xy
+    w7 = w3*w6
+    w8 = w0*w6
+    w9 = P_yy*w8
+    w10 = P_zz*w8
+    w11 = d_rho/rho**2
+    w12 = 8*P_xx*P_xy*w11
+    w13 = alpha2*d_P_xy
+    w14 = 10*w13*w3
+    w15 = P_yy*P_zz
+    w16 = w0*w13
+    w17 = P_xx**2
+    w18 = w11*w6
+    w19 = 5*w16
+    w20 = P_yy**2
+    w21 = P_zz**2
+    out[0] = -14/45*w0*(-12*P_xx*d_q_y + P_yy*w1 + P_yy*w5 + P_zz*w1 + P_zz*w5 - d_P_xx*w2 - 12*d_P_xy*q_x + 2*d_P_yy*q_y - d_P_zz*w2 + w3*w4)/nu_R
+    out[1] = (7/9)*w0*(8*P_xy*w11*w15 + P_yy*w12 + P_yy*w14 + P_zz*w12 + P_zz*w14 - d_P_xx*w10 - d_P_xx*w7 - d_P_xx*w9 - d_P_yy*w10 - d_P_yy*w7 - d_P_yy*w9 - d_P_zz*w10 - d_P_zz*w7 - d_P_zz*w9 + 24*d_q_y*q_x + 10*w15*w16 + w17*w18 + w17*w19 + w18*w20 + w18*w21 + w19*w20 + w19*w21)/nu_Y
+
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "98583eaf5d6d108e"
+INPUTS_HASH = "51ba5779cd29ad46"

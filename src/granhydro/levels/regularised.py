@@ -280,6 +280,23 @@ def kurtosis_flux_gradient_parts() -> dict[str, sp.Expr]:
     return {"rho": a_rho * d["rho"], "T_alpha2": a_T_alpha2 * dT, "T_Pi": a_T_Pi * dT}
 
 
+#: even regularised moments a Maxwell wall's kinetic conditions need beyond FLUX_NAMES
+#: (docs/regularised.md §3): they enter no flux of the 1-D balance laws
+WALL_EVEN_NAMES = ("R_xx", "Y_x")
+
+
+@lru_cache(maxsize=None)
+def wall_even_moments() -> dict[str, sp.Expr]:
+    """``R_xx = -Res[C^2 C_<x C_x>]/nu_R`` and ``Y_x = -Res[C^4 C_x]/nu_Y`` with R14's rules
+    (eq. (R3): the rho, T gradients kept, as in R_yy and Y_y).  Used only on the faces of
+    Maxwell walls, by R14's kinetic wall conditions (``kinetics.walls.
+    kinetic_regularised_conditions``); expressions in the field and gradient symbols and
+    ``nu_R``, ``nu_Y``."""
+    nu_R, nu_Y = sp.symbols("nu_R nu_Y", positive=True)
+    return {"R_xx": -grad_residual(psi_w(0, 0), True) / nu_R,
+            "Y_x": -grad_residual(psi_y(0), True) / nu_Y}
+
+
 def extra_rate_formulas() -> str:
     """The extra primitive rates (docs/regularised.md eq. (R6)), as the kernel applies them."""
     return ("dP_ab/dt += -d_y m_yab;  dq_a/dt += -(1/2) d_y R_ya;  "
@@ -358,4 +375,18 @@ def generate_source() -> str:
                 "    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)"]
         out += assign([("val", expr)], prefix="r")
         out += ["    return val"]
+    even = wall_even_moments()
+    out += ["", "", "@njit(cache=True, nogil=True)",
+            "def regularised_wall_even(u, du, e, sigma, m, g0, out):",
+            '    """out = (R_xx, Y_x) at the state u with gradient du (G14 layout): the even',
+            "    regularised moments that only the kinetic wall conditions of a Maxwell wall face",
+            '    need (docs/regularised.md §3); R14\'s rules (rho, T gradients kept)."""']
+    out += unpack([str(x) for x in U], "u")
+    out += unpack([str(x) for x in dU], "du")
+    out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
+            "    km, kR = rates(e)",
+            "    base = g0 * sigma * sigma * (rho / m) * sqrt(T)",
+            "    nu_R = kR * base",
+            "    nu_Y = kurtosis_rate(e) * base"]
+    out += assign([(f"out[{k}]", even[n]) for k, n in enumerate(WALL_EVEN_NAMES)], prefix="w")
     return "\n".join(out) + "\n"
