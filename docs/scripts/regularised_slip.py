@@ -1,7 +1,7 @@
 """Wall slip, temperature jump, wall shear stress and centre T* of R14 against Kn
 (docs/regularised.md §6).
 
-    PYTHONPATH=src python docs/scripts/regularised_slip.py [--per-lambda 8]
+    PYTHONPATH=src python docs/scripts/regularised_slip.py [--per-lambda 8] [--walls kinetic]
 
 The dry thermal-wall problem of cases/make_slip_vs_knudsen.py (e = 0.9, St = inf,
 phi = 0.01, Maxwell walls chi = 1, T_w* = 1000, dy = lambda/8, H/lambda = 2.5 ... 20):
@@ -9,7 +9,9 @@ steady states of G14/second and R14/second, beside the DSMC rows of the shipped
 docs/figures/slip_vs_knudsen.csv (no particles are run here).  Wall values as in that script
 (linear extrapolation of the last two cells to the upper wall). ``--per-lambda n``: grids of
 dy = lambda/n instead (steady pipeline with grid sequencing, no refinement check), e.g. 32
-and 64 for the grid-converged values.
+and 64 for the grid-converged values.  ``--walls kinetic``: R14 with the kinetic (R13-type)
+wall conditions of its regularised moments (``walls.regularised = "kinetic"``,
+docs/regularised.md §3) instead of the Grad-type ones; G14 is unchanged.
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ KEYS = ("slip", "T_jump", "wall_shear", "T_centre")
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--per-lambda", type=int, default=8, help="cells per mean free path")
+    ap.add_argument("--walls", choices=("grad", "kinetic"), default="grad",
+                    help="R14's wall condition of m, R, Y (docs/regularised.md §3)")
     args = ap.parse_args(argv)
     warnings.simplefilter("ignore", RuntimeWarning)
     rows = list(csv.DictReader(open(ROOT / "docs" / "figures" / "slip_vs_knudsen.csv")))
@@ -45,7 +49,8 @@ def main(argv=None) -> None:
         got = {}
         for level in ("G14", "R14"):
             m = CouetteModel(level=level, sources="second", e=E, St=math.inf, phi=PHI,
-                             H=Hl * lam, N=N, walls="maxwell", chi=1.0, T_w_star=TW)
+                             H=Hl * lam, N=N, walls="maxwell", chi=1.0, T_w_star=TW,
+                             wall_regularised=args.walls if level == "R14" else "grad")
             U = steady_state(m, T_star=TW, t_relax=600.0,
                              refinement_check=args.per_lambda == 8).state
             T = (U[3] + U[4] + U[5]) / (3 * U[0])

@@ -38,6 +38,9 @@ A case file selects the scene and nothing more than it needs::
     kind = "specular"       # "specular" | "maxwell"
     chi = 1.0               # accommodation (maxwell), 0 < chi <= 1
     T_w_star = 1.0          # wall temperature / (gamma_dot sigma/2)^2 (maxwell)
+    regularised = "grad"    # R14, maxwell: wall condition of m, R, Y, "grad" (odd
+                            # regularised parts zero) | "kinetic" (R13-type); moment
+                            # solvers only (docs/regularised.md §3)
 
     [initial]
     T_star = 100.0          # initial uniform temperature / (gamma_dot sigma/2)^2
@@ -99,7 +102,8 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
               "enskog": ((bool, str), False), "enskog_walls": ((str,), None)},
     "geometry": {"kind": ((str,), "couette"), "H_lambda": (_NUM, None), "H_sigma": (_NUM, None),
                  "N": ((int,), 100), "limiter": ((str,), "mc")},
-    "walls": {"kind": ((str,), "specular"), "chi": (_NUM, 1.0), "T_w_star": (_NUM, 1.0)},
+    "walls": {"kind": ((str,), "specular"), "chi": (_NUM, 1.0), "T_w_star": (_NUM, 1.0),
+              "regularised": ((str,), "grad")},
     "initial": {"T_star": (_NUM, 100.0)},
     "run": {"solver": ((str,), "auto"), "t_end": (_NUM, 500.0), "interval": (_NUM, 5.0),
             "tolerance": (_NUM, 1e-8), "refinement_check": ((bool,), True)},
@@ -317,6 +321,14 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
             raise CaseFileError("'model.enskog_walls' is the wall treatment of the moment "
                                 "solvers' Enskog terms: it needs 'model.enskog' = true and "
                                 "'solver.method' = \"moments\"")
+    from .couette.model import WALL_REGULARISED
+
+    if w["regularised"] not in WALL_REGULARISED:
+        raise CaseFileError(f"'walls.regularised' must be one of {WALL_REGULARISED}, got "
+                            f"{w['regularised']!r}")
+    if w["regularised"] == "kinetic" and (w["kind"] != "maxwell" or m["enskog"] is not False):
+        raise CaseFileError("'walls.regularised' = \"kinetic\" is R14's condition on Maxwell "
+                            "walls: it needs 'walls.kind' = \"maxwell\" and no 'model.enskog'")
     from .auto_level import LADDER, check_accuracy, check_case
 
     accuracy = check_accuracy(m["accuracy"])
@@ -343,7 +355,7 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
                              enskog_walls="continue" if ewalls is None else ewalls,
                              geometry=g["kind"], H=H, N=g["N"],
                              walls=w["kind"], chi=float(w["chi"]), T_w_star=float(w["T_w_star"]),
-                             limiter=g["limiter"])
+                             wall_regularised=w["regularised"], limiter=g["limiter"])
     except CaseFileError:
         raise
     except GranhydroError as exc:

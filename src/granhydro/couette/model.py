@@ -21,6 +21,10 @@ from ..levels import LevelSpec, get_level
 LIMITERS = {"none": 0, "minmod": 1, "mc": 2, "central": 3}
 #: wall treatments of the Enskog collisional fluxes (docs/enskog.md §6, "Walls")
 ENSKOG_WALLS = ("continue", "contact", "contact_sources", "continue_sources")
+#: wall conditions of the regularised moments (m, R, Y) of R14 on Maxwell walls
+#: (docs/regularised.md §3): "grad" their odd regularised parts zero on the wall face,
+#: "kinetic" R13-type kinetic conditions (the 29-moment distribution arriving)
+WALL_REGULARISED = ("grad", "kinetic")
 #: solvers of a 1-D run (granhydro.couette.drivers): "auto" picks by the level
 SOLVERS = ("auto", "rk45", "rk4", "imex", "steady")
 
@@ -58,6 +62,14 @@ class CouetteModel:
         With ``enskog``: the pair correlation at contact is Carnahan–Starling at each cell's
         local volume fraction ``phi rho_cell / rho_mean`` (``g0`` then only sets the constant
         the Boltzmann kernel is called with; docs/enskog.md §6.2).  Needs ``enskog``.
+    wall_regularised : {"grad", "kinetic"}
+        R14 between Maxwell walls: the wall condition of the regularised moments m, R, Y
+        (docs/regularised.md §3).  ``"grad"`` (default): their odd regularised parts vanish
+        on the wall face; ``"kinetic"``: Maxwell's balances of all odd moments with R14's
+        29-moment distribution for the arriving particles (R13-type, Torrilhon & Struchtrup
+        2008), which also add the face's even regularised moments to G14's ``P_xy`` and
+        ``q_y`` conditions.  No effect at levels without regularised moments; ``"kinetic"``
+        needs ``walls = "maxwell"`` and no ``enskog``.
     enskog_walls : {"continue", "contact", "contact_sources", "continue_sources"}
         With ``enskog`` between walls, the wall treatment of the collisional terms
         (docs/enskog.md §6, "Walls"): ``"continue"`` (default) the fluxes ``theta_y`` continue
@@ -88,6 +100,7 @@ class CouetteModel:
     enskog: bool = False
     g0_local: bool = False
     enskog_walls: str = "continue"
+    wall_regularised: str = "grad"
 
     def __post_init__(self) -> None:
         spec = get_level(self.level)
@@ -107,6 +120,13 @@ class CouetteModel:
         if self.enskog_walls not in ENSKOG_WALLS:
             raise ParameterError(f"enskog_walls must be one of {ENSKOG_WALLS}, got "
                                  f"{self.enskog_walls!r}")
+        if self.wall_regularised not in WALL_REGULARISED:
+            raise ParameterError(f"wall_regularised must be one of {WALL_REGULARISED}, got "
+                                 f"{self.wall_regularised!r}")
+        if self.wall_regularised == "kinetic" and (self.walls != "maxwell" or self.enskog):
+            raise ParameterError("wall_regularised = 'kinetic' is a condition of Maxwell walls "
+                                 "(walls = 'maxwell') without the Enskog terms (their ghost "
+                                 "cells keep G14's wall values)")
         check_range("H", self.H, 0.0)
         if int(self.N) != self.N or self.N < 4:
             raise ParameterError(f"N = {self.N} must be an integer >= 4")
@@ -180,8 +200,13 @@ class CouetteModel:
         return 0.5 * self.gamma_dot * self.H
 
     def wall_data(self) -> tuple[np.ndarray, np.ndarray]:
-        """(u_w, T_w, chi) of the lower and upper wall (reduced units)."""
-        return self.scene.wall_data(self.gamma_dot, self.H)
+        """(u_w, T_w, chi) of the lower and upper wall (reduced units); with
+        ``wall_regularised = "kinetic"`` a fourth entry 1 (the mode read by
+        :func:`granhydro.couette.kernels.kinetic_walls`)."""
+        lo, hi = self.scene.wall_data(self.gamma_dot, self.H)
+        if self.wall_regularised == "kinetic":
+            lo, hi = np.append(lo, 1.0), np.append(hi, 1.0)
+        return lo, hi
 
     def as_dict(self) -> dict:
         return asdict(self)
