@@ -340,6 +340,13 @@ def test_bad_t_end_options(case, tmp_path, capsys, argv, message):
      "e = 1 with St = inf has no steady sheared state in uniform shear"),
     ('[model]\ne = 0.9\nSt = "inf"\n[run]\nsolver = "steady"\n',
      "specular walls exert no shear stress"),
+    ('[walls]\nkind = "maxwell"\nregularised = "R13"\n',
+     "'walls.regularised' must be one of ('grad', 'kinetic'), got 'R13'"),
+    ('[walls]\nkind = "specular"\nregularised = "kinetic"\n',
+     "'walls.regularised' = \"kinetic\" is R14's condition on Maxwell walls: it needs "
+     "'walls.kind' = \"maxwell\" and no 'model.enskog'"),
+    ('[model]\nenskog = true\n[walls]\nkind = "maxwell"\nregularised = "kinetic"\n',
+     "it needs 'walls.kind' = \"maxwell\" and no 'model.enskog'"),
 ])
 def test_bad_case_values(tmp_path, capsys, text, message):
     p = tmp_path / "bad.toml"

@@ -260,7 +260,7 @@ def test_numerical_dissipation_does_not_swamp_physical_stress_at_small_knudsen()
     assert ratios[0] < 1e-2 and ratios[1] < ratios[0] / 3
 
 
-def _dry_thermal_slips(level, grids):
+def _dry_thermal_slips(level, grids, walls="grad"):
     """Upper-wall slip ``u_w - u_x(wall)`` (u_x extrapolated linearly from the two wall
     cells) of the steady dry thermal-wall case (cases/couette_dry_thermal.toml, H = 10 lambda)
     on each grid of ``grids``, by Newton from the interpolated previous grid's solution."""
@@ -270,7 +270,7 @@ def _dry_thermal_slips(level, grids):
     from granhydro.couette.drivers import interpolate
 
     case = load_case(Path(__file__).resolve().parents[2] / "cases" / "couette_dry_thermal.toml")
-    m = dataclasses.replace(case.model, level=level, N=grids[0])
+    m = dataclasses.replace(case.model, level=level, N=grids[0], wall_regularised=walls)
     U = steady_run(m, T_star=case.T_star, refinement_check=False).state
     slips = []
     for N in grids:
@@ -294,3 +294,19 @@ def test_wall_slip_between_thermal_walls_converges_at_second_order():
     # and the last change is below 2e-4 relative (Richardson: the error of s_1536 is about
     # half of it)
     assert abs(s[2] - s[1]) < 2e-4 * s[2]
+
+
+@pytest.mark.slow
+def test_wall_slip_with_kinetic_wall_conditions_converges():
+    """R14 with the kinetic (R13-type) wall conditions of its regularised moments
+    (``walls.regularised = "kinetic"``, docs/regularised.md §3) between thermal walls: the
+    observed order of the wall slip on N = 384, 768, 1536 is at least 1.4 (measured 1.69;
+    1.83 onto N = 3072) and the last change is below 2e-4 relative; its limit lies below the
+    Grad-type condition's (14.263 against 14.434, the DSMC twin 13.37)."""
+    s = _dry_thermal_slips("R14", (384, 768, 1536), walls="kinetic")
+    order = np.log2(abs(s[0] - s[1]) / abs(s[1] - s[2]))
+    print("slips", s, "observed order", order)
+    assert order > 1.4
+    assert abs(s[2] - s[1]) < 2e-4 * s[2]
+    grad = _dry_thermal_slips("R14", (1536,))
+    assert s[2] < grad[0] - 0.1

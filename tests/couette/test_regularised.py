@@ -282,3 +282,79 @@ def test_r14_takes_the_enskog_terms_of_g14():
     boltz = CouetteScheme(CouetteModel(level="R14", **{**kw, "enskog": False}))
     np.testing.assert_allclose(r14.rate_data(V), boltz.rate_data(V) + E, rtol=0,
                                atol=1e-13 * np.abs(boltz.rate_data(V)).max())
+
+
+def _dry_thermal_state(walls, N=32, chi=0.7):
+    """A smooth non-equilibrium state of R14 between Maxwell walls (every field varying) and
+    its model with the given wall condition of the regularised moments."""
+    m = CouetteModel(level="R14", sources="second", e=0.9, St=INF, phi=0.01, H=80.0, N=N,
+                     walls="maxwell", chi=chi, T_w_star=1000.0, limiter="central",
+                     wall_regularised=walls)
+    y = (np.arange(N) + 0.5) * m.H / N - m.H / 2
+    s = 2 * y / m.H
+    p = 1000.0 * (1 + 0.1 * s**2)
+    U = np.zeros((10, N))
+    U[0] = 1.0 + 0.2 * s**2
+    U[1] = 0.9 * m.wall_velocity * s
+    U[3], U[4], U[5] = p * (1.1 + 0.05 * s), p * (0.9 - 0.03 * s**2), p * (1.0 + 0.02 * s)
+    U[6] = -0.25 * p * (1 + 0.1 * s**2)
+    U[7] = 0.05 * p**1.5 * s / U[0] ** 0.5
+    U[8] = 0.04 * p**1.5 * (s + 0.3 * s**3) / U[0] ** 0.5
+    U[9] = 0.05 + 0.1 * s**2
+    return m, U
+
+
+def test_kinetic_wall_values_solve_the_kinetic_conditions_on_the_wall_faces():
+    """``walls.regularised = "kinetic"`` (docs/regularised.md §3): on each Maxwell wall face
+    the wall values (P_xy, q_y) about which the odd ghosts are reflected and the odd
+    regularised moments are the kinetic conditions (``maxwell_kinetic_wall``) evaluated with
+    the face's even regularised moments, which are recomputed here from those ghosts (face
+    average of the central reconstruction, one-sided gradients): a fixed point to 1e-10.
+    The rates change only in the two cells next to each wall (the stencil radius 2 holds),
+    and the default (Grad-type) condition leaves the wall data as before."""
+    from granhydro.couette import kernels as K
+    from granhydro.couette.scheme import CouetteScheme
+    from granhydro.kinetics._walls_generated import maxwell_kinetic_wall
+    from granhydro.levels._regularised_generated import regularised_flux, regularised_wall_even
+
+    m, U = _dry_thermal_state("kinetic")
+    N = m.N
+    lo, hi = m.wall_data()
+    grad = m.__class__(**dict(m.as_dict(), wall_regularised="grad"))
+    assert lo.shape == (4,) and lo[3] == 1.0 and grad.wall_data()[0].shape == (3,)
+    Ug = np.zeros((10, N + 4))
+    Ug[:, 2:-2] = U
+    K.fill_ghosts(Ug, m.tag, m.bc[0], m.bc[1], m.shear_shift, lo, hi)
+    for side, wall in ((-1, lo), (1, hi)):
+        a, inner, g_adj, i1, i2, i3, sg = ((1, 2, 1, 2, 3, 4, 1.0) if side == -1 else
+                                           (N + 1, N + 1, N + 2, N + 1, N, N - 1, -1.0))
+        grad_type = 0.5 * (Ug[[6, 8], inner] + Ug[[6, 8], g_adj])   # G14's wall values
+        kin = np.zeros(7)
+        K.kinetic_wall(Ug, m.tag, side, m.dy, 3, wall, m.e, 1.0, 1.0, m.g0, kin)
+        # the face's even regularised moments move P_xy and q_y off G14's values
+        assert np.all(np.abs(kin[:2] / grad_type - 1) > 1e-4), (kin[:2], grad_type)
+        # face average of the central reconstruction, from the reflected ghosts
+        sl = 0.5 * (Ug[:, a + 1] - Ug[:, a - 1])
+        sr = 0.5 * (Ug[:, a + 2] - Ug[:, a])
+        ub = 0.5 * (Ug[:, a] + 0.5 * sl + Ug[:, a + 1] - 0.5 * sr)
+        assert ub[6] == pytest.approx(kin[0], rel=1e-12) and ub[8] == pytest.approx(kin[1],
+                                                                                   rel=1e-12)
+        grad = sg * (-2.0 * Ug[:, i1] + 3.0 * Ug[:, i2] - Ug[:, i3]) / m.dy
+        for k in (2, 6, 8):
+            grad[k] = sg * (-8.0 * ub[k] + 9.0 * Ug[k, i1] - Ug[k, i2]) / (3.0 * m.dy)
+        val, ev = np.empty(6), np.empty(2)
+        regularised_flux(ub, grad, m.e, 1.0, 1.0, m.g0, val)
+        regularised_wall_even(ub, grad, m.e, 1.0, 1.0, m.g0, ev)
+        w = 0.5 * (Ug[:, inner] + Ug[:, g_adj])
+        want = maxwell_kinetic_wall(side, w[0], w[1], w[3], w[4], w[5], w[7], w[9], wall[0],
+                                    wall[1], wall[2], val[3], ev[0], val[5], 0.0)
+        assert np.allclose(kin, want, rtol=1e-10, atol=0), (kin, want)
+    # locality and the default
+    rates = {}
+    for walls in ("grad", "kinetic"):
+        mm = m.__class__(**dict(m.as_dict(), wall_regularised=walls))
+        sch = CouetteScheme(mm, steady=True)
+        rates[walls] = sch.rate_data(sch.hybrid(U))
+    diff = np.abs(rates["kinetic"] - rates["grad"]).max(axis=0)
+    assert diff[0] > 0 and diff[1] > 0 and diff[-1] > 0 and diff[-2] > 0
+    assert np.all(diff[2:-2] == 0.0)
