@@ -513,3 +513,26 @@ def test_kinetic_wall_conditions_vanish_on_an_equilibrium_wall():
         for chi in (0.3, 1.0):
             _, got = _kinetic_values(dict(st, chi=chi), zero, side)
             assert np.max(np.abs(got)) < 1e-13
+
+
+def test_kinetic_conditions_readable_form_equals_derivation():
+    """docs/walls.md §3 and docs/regularised.md §3: with ``K = chi/(2 - chi) sqrt(2/(pi T))``
+    and ``P_W = p + Pi_yy/2 - p alpha2/8 - R_yy/(28 T)`` the kinetic conditions' ``n_w, P_xy,
+    q_y`` are ``rho sqrt(T/T_w) P_W/p``, ``-K (P_W s + q_x/5 + m_xyy/2 - Y_x/(280 T))`` and
+    ``-K (2 P_W (T - T_w) - P_W s^2/2 + T Pi_yy/2 + p T alpha2 + 5 R_yy/28)`` (the shape of
+    Torrilhon & Struchtrup's R13 conditions), at the lower wall."""
+    import sympy as sp
+
+    rho, T, T_w, chi = walls.rho, walls.T, walls.T_w, walls.chi
+    Pi_yy, s, q_x, a2 = walls.Pi_yy, walls.s, walls.q_x, walls.alpha2
+    m_xyy, R_xx, R_yy, Y_x = walls.KINETIC_EVEN
+    p = rho * T
+    K = chi / (2 - chi) * sp.sqrt(2 / (sp.pi * T))
+    P_W = p + Pi_yy / 2 - p * a2 / 8 - R_yy / (28 * T)
+    doc = {"n_w": rho * sp.sqrt(T / T_w) * P_W / p,
+           "P_xy": -K * (P_W * s + q_x / 5 + m_xyy / 2 - Y_x / (280 * T)),
+           "q_y": -K * (2 * P_W * (T - T_w) - P_W * s**2 / 2 + T * Pi_yy / 2 + p * T * a2
+                        + sp.Rational(5, 28) * R_yy)}
+    got = walls.kinetic_regularised_conditions(-1)
+    for k, v in doc.items():
+        assert sp.simplify(got[k] - v) == 0, k
