@@ -68,7 +68,7 @@ def centre_values() -> None:
             U = steady_state(m, T_star=case.T_star, refinement_check=False).state
             cc = centre_of(U, m.fields, m.H)
             print(f"R14 {walls} N = {N}: " + ", ".join(
-                f"{k} {cc[k]:.4g} ({cc[k] / c[k] - 1:+.1%})"
+                f"{k} {cc[k]:.6g} ({cc[k] / c[k] - 1:+.1%})"
                 for k in ("T_star", "mu_star", "N1", "N2")), flush=True)
 
 
