@@ -334,9 +334,9 @@ def regularised_faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, e, sigma, m, g0)
 
     On the face of a Maxwell wall (``maxwell_lo/hi``) the odd moments (m_yxx, m_yyy, m_yzz,
     R_xy, Y_y) are those of G14's distribution: their regularised parts vanish (a Grad-type
-    wall condition; docs/regularised.md §3: the kinetic values of
-    ``kinetics._walls_generated.maxwell_regularised_wall`` break R14 at low accommodation);
-    the even ones (m_yxy, R_yy) take the one-sided
+    wall condition, the default; docs/regularised.md §3; :func:`rhs` replaces them by the
+    kinetic ones of :func:`kinetic_wall` when the wall data ask for them); the even ones
+    (m_yxy, R_yy) take the one-sided
     second-order gradient of the wall's three inner cells (odd fields: of the wall value and
     two cells), not the ghost cells', whose extrapolation leaves the wall condition to the
     grid."""

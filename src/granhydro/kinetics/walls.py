@@ -43,9 +43,16 @@ in ``c_y`` -- ``rho<C_y C_x^2>``, ``rho<C_y^3>``, ``rho<C_y C_z^2>``, ``rho<C^2 
 distribution for the arriving particles and the wall Maxwellian (``n_w`` from the conditions
 above) for the re-emitted ones.  Their regularised parts, the kinetic value minus the
 full-range average over G14's distribution, are ``-R[psi]`` (:func:`regularised_wall_values`);
-they vanish on an equilibrium wall.  The Couette scheme does not use them (it sets these
-parts to zero on a Maxwell wall face: with the kinetic values R14 loses positivity at
-``chi = 0.2``); they are derived and tested for a kinetic wall condition of R14.
+they vanish on an equilibrium wall.  The Couette scheme does not use them (with them R14
+loses positivity at ``chi = 0.2``).
+
+R14's kinetic (R13-type) wall conditions (:func:`kinetic_regularised_conditions`,
+``walls.regularised = "kinetic"``): the same statement for all eight odd moments with R14's
+29-moment distribution (:func:`regularised_factor`) for the arriving particles, solved for
+the odd unknowns given the even data and the face's even regularised moments, as
+Torrilhon & Struchtrup (2008) do for R13.  The default of the scheme stays the Grad-type
+condition (odd regularised parts zero on the wall face): the kinetic conditions, too, break
+R14 at ``chi = 0.2`` (docs/regularised.md §3).
 """
 
 from __future__ import annotations
