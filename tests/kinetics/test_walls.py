@@ -483,8 +483,9 @@ def test_kinetic_wall_conditions_by_quadrature(side):
 def test_kinetic_wall_conditions_without_even_regularised_moments(side):
     """With the face's even regularised moments zero, the kinetic conditions give G14's
     ``P_xy, q_y`` and ``2/(2 - chi)`` times the single-pass kinetic values of
-    ``maxwell_regularised_wall`` (the odd moment's own term, arriving half only, carries the
-    factor ``(2 - chi)/2``; docs/regularised.md §3)."""
+    ``maxwell_regularised_wall`` (a single pass leaves the odd moment out of the arriving
+    distribution and returns ``(2 - chi)/2`` of the self-consistent value;
+    docs/regularised.md §3)."""
     from granhydro.kinetics._walls_generated import maxwell_regularised_wall
 
     rng = np.random.default_rng(99 + side)

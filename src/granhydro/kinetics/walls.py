@@ -287,9 +287,9 @@ def kinetic_regularised_conditions(side: int = -1) -> dict[str, sp.Expr]:
     seven balances are linear in the seven odd unknowns ``n_w, P_xy, q_y, m_yxx, m_yyy,
     R_xy, Y_y`` and give them in the even data, now including the face's ``m_xyy, R_xx,
     R_yy, Y_x``.  At zero even regularised moments ``n_w, P_xy, q_y`` are G14's and the odd
-    regularised moments are ``2/(2 - chi)`` times :func:`regularised_wall_values` (the
-    kinetic value of a single pass with (12) has the factor ``(2 - chi)/2`` of the
-    full-range moment on its arriving half only).
+    regularised moments are ``2/(2 - chi)`` times :func:`regularised_wall_values` (a single
+    pass with (12) leaves the odd moment out of the arriving distribution and returns
+    ``(2 - chi)/2`` of the value that reproduces itself through the wall).
 
     Returns ``{name: expr}`` for :data:`_KIN_OUTPUTS` (``m_yzz = -m_yxx - m_yyy``), in
     ``rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi`` and :data:`KINETIC_EVEN`.
