@@ -387,8 +387,8 @@ def _kinetic_residual(U, level, side, dy, limiter, wall, e, sigma, m, g0, x, res
     odd fields equal the wall values; one-sided gradients), evaluated with ``x``, and R_xx
     comes from the same face data (``regularised_wall_even``); ``K`` is
     ``kinetics._walls_generated.maxwell_kinetic_wall`` at the wall state of :func:`_wall`.
-    Y_x is set to its Grad value 0: with the face's Y_x the wall slip stops converging under
-    grid refinement (docs/regularised.md §3)."""
+    Y_x is set to its Grad value 0: the face's Y_x carries the one-sided wall gradient of
+    q_y, which converges slowly, and the wall slip with it (docs/regularised.md §3)."""
     nf = U.shape[0]
     M = U.shape[1]
     N = M - 4
