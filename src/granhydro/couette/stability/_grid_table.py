@@ -9,7 +9,7 @@ interpolation errors at the midpoints of the edges along e and along 1/St.
 from math import nan
 
 #: per level: table.table_key of the kernels and analysis the entries came from
-KEYS = {'A14': 'fb284f0a474f7fa8', 'G13': '9957bf0c13cef80f', 'G14': '09274c6110d169f7', 'R14': '5dd3612f03838a0d'}
+KEYS = {'A14': 'c2129290b2a01200', 'G13': '995991008babae83', 'G14': '60f5cc5f579c6753', 'R14': '5204e1ba1fb36a66'}
 TABLE = {
     ('G13', 'linear', 'none'): (
       (
