@@ -182,3 +182,19 @@ def test_main_case_has_no_grid_scale_wiggles():
     print(out)
     assert out[200][0] < 2e-4
     assert out[200][1] == pytest.approx(out[400][1], rel=2e-3)
+
+
+def test_coloured_jacobian_with_r14_kinetic_walls(rng):
+    """R14 with the kinetic (R13-type) Maxwell wall conditions: the wall values solve a
+    small fixed point of the three wall cells, which the coloured differences must still
+    capture within the stencil (against the dense column differences)."""
+    m = CouetteModel(level="R14", geometry="couette", walls="maxwell", H=3 * LAM, N=11,
+                     e=0.8, St=10.0, limiter="central", T_w_star=200.0,
+                     wall_regularised="kinetic")
+    scheme = CouetteScheme(m, steady=True)
+    U = _perturbed_state(m, rng)
+    V = scheme.hybrid(U)
+    sc = field_scales(U, m.fields)
+    Jref = _dense_jacobian(scheme, V, sc)
+    J = nw.jacobian(scheme, V, sc).toarray()
+    assert np.max(np.abs(J - Jref)) < 1e-6 * np.max(np.abs(Jref))
