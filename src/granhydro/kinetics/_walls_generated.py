@@ -254,4 +254,4 @@ def maxwell_kinetic_wall(side, rho, u_x, P_xx, P_yy, P_zz, q_x, alpha2, u_w, T_w
             sgn * v[7])
 
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "bab5201584a90932"
+INPUTS_HASH = "282c331060a4f938"

@@ -435,29 +435,47 @@ def generate_wall_source() -> str:
     return "\n".join(header + body) + "\n"
 
 
+def _check_mirror(lo: dict, up: dict, syms: list, points, what: str,
+                  even: tuple[str, ...] = ()) -> None:
+    """Refuse to generate unless the upper wall's conditions ``up`` are the mirror image of
+    the lower wall's ``lo`` at ``points`` (values of ``syms``): odd outputs change sign, the
+    ``even`` ones (``n_w``) do not."""
+    for point in points:
+        at = dict(zip(syms, point))
+        for k in lo:
+            a, b = float(lo[k].evalf(subs=at)), float(up[k].evalf(subs=at))
+            if (abs(a - b) if k in even else abs(a + b)) > 1e-12 * max(1.0, abs(a)):
+                raise RuntimeError(f"{what} {k}: upper wall is not the mirror image of the "
+                                   f"lower one ({a} vs {b})")
+
+
+def _lower_wall_kernel(name: str, args, exprs: list, doc: list[str]) -> list[str]:
+    """Source of the numba kernel ``name(args)`` returning the tuple ``exprs`` (common
+    subexpressions shared), with the docstring lines ``doc``."""
+    subs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations="basic")
+    pr = printer()
+    lines = ["", "", "@njit(cache=True, nogil=True)", f"def {name}({', '.join(args)}):", *doc]
+    lines += [f"    {sym} = {pr.doprint(v)}" for sym, v in subs]
+    lines.append(f"    return ({', '.join('0.0' if x == 0 else pr.doprint(x) for x in reduced)})")
+    return lines
+
+
+#: two generic states (rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi) for the mirror checks
+_MIRROR_POINTS = ((1.0, 1.3, 0.2, -0.15, 0.4, 0.3, 0.05, 0.9, 0.7),
+                  (0.7, 0.8, -0.1, 0.25, -0.6, -0.2, -0.03, 1.2, 1.0))
+
+
 def _regularised_kernel_source() -> list[str]:
     """``maxwell_regularised_g14`` (lower wall) and the entry ``maxwell_regularised_wall``;
     checks numerically that the upper wall is the mirror image (odd: sign change)."""
     lo, up = regularised_wall_values(-1), regularised_wall_values(1)
-    syms = [rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi]
-    for point in ((1.0, 1.3, 0.2, -0.15, 0.4, 0.3, 0.05, 0.9, 0.7),
-                  (0.7, 0.8, -0.1, 0.25, -0.6, -0.2, -0.03, 1.2, 1.0)):
-        at = dict(zip(syms, point))
-        for k in lo:
-            a, b = float(lo[k].evalf(subs=at)), float(up[k].evalf(subs=at))
-            if abs(a + b) > 1e-12 * max(1.0, abs(a)):
-                raise RuntimeError(f"regularised wall value {k}: upper wall is not the mirror "
-                                   f"image of the lower one ({a} vs {b})")
-    exprs = [lo[k] for k, _ in REGULARISED_ODD_MOMENTS]
-    subs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations="basic")
-    pr = printer()
+    _check_mirror(lo, up, [rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi], _MIRROR_POINTS,
+                  "regularised wall value")
     names = ", ".join(k for k, _ in REGULARISED_ODD_MOMENTS)
-    lines = ["", "", "@njit(cache=True, nogil=True)",
-             f"def maxwell_regularised_g14({', '.join(_REG_ARGS)}):",
-             f'    """Lower wall: regularised parts of the odd fluxes of R14, ``({names})``',
-             '    on a Maxwell wall face; see walls.regularised_wall_values."""']
-    lines += [f"    {sym} = {pr.doprint(v)}" for sym, v in subs]
-    lines.append(f"    return ({', '.join('0.0' if x == 0 else pr.doprint(x) for x in reduced)})")
+    lines = _lower_wall_kernel(
+        "maxwell_regularised_g14", _REG_ARGS, [lo[k] for k, _ in REGULARISED_ODD_MOMENTS],
+        [f'    """Lower wall: regularised parts of the odd fluxes of R14, ``({names})``',
+         '    on a Maxwell wall face; see walls.regularised_wall_values."""'])
     lines += [
         "", "",
         "@njit(cache=True, nogil=True)",
@@ -479,25 +497,14 @@ def _kinetic_kernel_source() -> list[str]:
     (:func:`kinetic_regularised_conditions`); checks numerically that the upper wall is the
     mirror image (odd outputs change sign, ``n_w`` unchanged)."""
     lo, up = kinetic_regularised_conditions(-1), kinetic_regularised_conditions(1)
-    syms = [rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi, *KINETIC_EVEN]
-    for point in ((1.0, 1.3, 0.2, -0.15, 0.4, 0.3, 0.05, 0.9, 0.7, 0.1, -0.2, 0.15, 0.3),
-                  (0.7, 0.8, -0.1, 0.25, -0.6, -0.2, -0.03, 1.2, 1.0, -0.3, 0.1, -0.05, -0.4)):
-        at = dict(zip(syms, point))
-        for k in lo:
-            a, b = float(lo[k].evalf(subs=at)), float(up[k].evalf(subs=at))
-            ok = abs(a - b) if k == "n_w" else abs(a + b)
-            if ok > 1e-12 * max(1.0, abs(a)):
-                raise RuntimeError(f"kinetic wall condition {k}: upper wall is not the mirror "
-                                   f"image of the lower one ({a} vs {b})")
-    exprs = [lo[k] for k in _KIN_OUTPUTS]
-    subs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), optimizations="basic")
-    pr = printer()
-    lines = ["", "", "@njit(cache=True, nogil=True)",
-             f"def maxwell_kinetic_g14({', '.join(_KIN_ARGS)}):",
-             f'    """Lower wall: R14\'s kinetic (R13-type) wall conditions, ``({", ".join(_KIN_OUTPUTS)})``',
-             '    (regularised parts for the m, R, Y outputs); see walls.kinetic_regularised_conditions."""']
-    lines += [f"    {sym} = {pr.doprint(v)}" for sym, v in subs]
-    lines.append(f"    return ({', '.join('0.0' if x == 0 else pr.doprint(x) for x in reduced)})")
+    _check_mirror(lo, up, [rho, T, Pi_xx, Pi_yy, s, q_x, alpha2, T_w, chi, *KINETIC_EVEN],
+                  [(*_MIRROR_POINTS[0], 0.1, -0.2, 0.15, 0.3),
+                   (*_MIRROR_POINTS[1], -0.3, 0.1, -0.05, -0.4)],
+                  "kinetic wall condition", even=("n_w",))
+    lines = _lower_wall_kernel(
+        "maxwell_kinetic_g14", _KIN_ARGS, [lo[k] for k in _KIN_OUTPUTS],
+        [f'    """Lower wall: R14\'s kinetic (R13-type) wall conditions, ``({", ".join(_KIN_OUTPUTS)})``',
+         '    (regularised parts for the m, R, Y outputs); see walls.kinetic_regularised_conditions."""'])
     lines += [
         "", "",
         "@njit(cache=True, nogil=True)",
