@@ -63,16 +63,26 @@ def main() -> None:
         d = ref[(r["H_lambda"], r["St"])]
         if r["level"] != "DSMC":
             err[(r["level"], r["H_lambda"], r["St"])] = {
-                q: r[q] / d[q] - 1.0 for q in ("T_star", "mu_star")}
-    print("| H/λ | St | G14 T* | R14 T* | DSMC T* (estimate) | G14 μ* | R14 μ* | DSMC μ* |")
-    print("|---|---|---|---|---|---|---|---|")
+                "T_star": r["T_star"] / d["T_star"] - 1.0,
+                "mu_star": r["mu_star"] / d["mu_star"] - 1.0,
+                "N1": r["N1"] - d["N1"], "slip": r["slip"] / d["slip"] - 1.0}
+
+    def cell(lv, H, St, q):
+        e = err.get((lv, H, St), {}).get(q, math.nan)
+        if math.isnan(e):
+            return "refused"
+        return f"{e:+.3f}" if q == "N1" else f"{e:+.1%}".replace("%", " %")
+
+    print("| H/λ | St | T*: G14 / R14 | DSMC T* (estimate) | μ*: G14 / R14 | DSMC μ* | "
+          "N1: G14 / R14 (difference) | DSMC N1 | slip: G14 / R14 |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for (H, St), d in sorted(ref.items()):
-        def cell(lv, q):
-            e = err.get((lv, H, St), {}).get(q, math.nan)
-            return "refused" if math.isnan(e) else f"{e:+.1%}".replace("%", " %")
-        print(f"| {H:g} | {St:g} | {cell('G14', 'T_star')} | {cell('R14', 'T_star')} | "
-              f"{d['T_star']:.1f} (±{d['estimate']:.1%}) | {cell('G14', 'mu_star')} | "
-              f"{cell('R14', 'mu_star')} | {d['mu_star']:.3f} |".replace("%)", " %)"))
+        pair = {q: f"{cell('G14', H, St, q)} / {cell('R14', H, St, q)}"
+                for q in ("T_star", "mu_star", "N1", "slip")}
+        pair = {q: "refused" if v == "refused / refused" else v for q, v in pair.items()}
+        print(f"| {H:g} | {St:g} | {pair['T_star']} | {d['T_star']:.1f} (±"
+              f"{d['estimate']:.1%}) | {pair['mu_star']} | {d['mu_star']:.3f} | "
+              f"{pair['N1']} | {d['N1']:.3f} | {pair['slip']} |".replace("%)", " %)"))
     import matplotlib
     import matplotlib.ticker
 
