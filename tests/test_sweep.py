@@ -135,6 +135,13 @@ def test_sweep_command_table_csv_xarray_and_inspect(tmp_path, capsys):
     assert cli(["inspect", str(tmp_path / "m.h5"), "--plot"]) == 0
     text = capsys.readouterr().out
     assert "4 points over phi (1), e (2), St (2)" in text and "2 ok, 2 failed" in text
+    # one line per point: its values and the main columns, or its status
+    lines = text.splitlines()
+    head = next(i for i, ln in enumerate(lines) if ln.startswith("points"))
+    assert lines[head].split()[1:] == ["#", "phi", "e", "St", "T_star", "mu_star", "N1", "N2"]
+    rows = [ln.split() for ln in lines[head + 1:head + 5]]
+    assert [r[0] for r in rows] == ["0", "1", "2", "3"] and rows[0][-1] == "failed"
+    assert float(rows[1][4]) == pytest.approx(ds["T_star"].values[1], rel=1e-4)
     assert (tmp_path / "m.png").stat().st_size > 0
     assert cli(["inspect", str(tmp_path / "m.h5"), "--json"]) == 0
     js = json.loads(capsys.readouterr().out)

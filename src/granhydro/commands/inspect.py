@@ -163,9 +163,31 @@ def _sweep(args: argparse.Namespace) -> int:
     print(f"sweep      {args.run_file} ({tab['kind']}): {st.size} points over {axes}")
     print(f"status     {int(np.sum(st == 'ok'))} ok, {int(np.sum(st == 'failed'))} failed, "
           f"{int(np.sum(st == 'pending'))} pending")
+    shown = [c for c in _SWEEP_SHOWN[tab["kind"]] if c in cols]
+    names = [k.split(".")[-1] for k, _ in tab["axes"]]
+    print("points     " + "  ".join(f"{n:>10}" for n in ["#", *names, *shown]))
+    for i in range(st.size):
+        vals = [f"{i:>10}"] + [f"{_cell(cols[n][i]):>10}" for n in names]
+        vals += ([f"{_cell(cols[c][i]):>10}" for c in shown] if st[i] == "ok"
+                 else [f"{str(st[i]):>10}"])
+        print("           " + "  ".join(vals))
     for i in np.nonzero(st == "failed")[0]:
         print(f"  point {i}: {cols['error_kind'][i]}: {cols['error'][i]}")
     return 0
+
+
+#: the columns `inspect SWEEP.h5` lists per point (all are in the table and in --json)
+_SWEEP_SHOWN = {"couette": ("T_star", "mu_star", "N1", "result_level", "model_error"),
+                "shear": ("T_star", "mu_star", "N1", "N2"),
+                "critical": ("St_c", "N1", "N2")}
+
+
+def _cell(v) -> str:
+    """A table cell: numbers to 5 significant digits, NaN as "-", text as it is."""
+    if isinstance(v, str):
+        return v
+    v = float(v)
+    return "-" if v != v else f"{v:.5g}"
 
 
 def _scene(scene: str, args: argparse.Namespace) -> int:
