@@ -347,6 +347,8 @@ def test_bad_t_end_options(case, tmp_path, capsys, argv, message):
      "'walls.kind' = \"maxwell\" and no 'model.enskog'"),
     ('[model]\nenskog = true\n[walls]\nkind = "maxwell"\nregularised = "kinetic"\n',
      "it needs 'walls.kind' = \"maxwell\" and no 'model.enskog'"),
+    ('[model]\nlevel = "G14"\n[walls]\nkind = "maxwell"\nregularised = "kinetic"\n',
+     "level 'G14' has none (use model.level = \"R14\" or \"auto\""),
 ])
 def test_bad_case_values(tmp_path, capsys, text, message):
     p = tmp_path / "bad.toml"

@@ -329,6 +329,18 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
     if w["regularised"] == "kinetic" and (w["kind"] != "maxwell" or m["enskog"] is not False):
         raise CaseFileError("'walls.regularised' = \"kinetic\" is R14's condition on Maxwell "
                             "walls: it needs 'walls.kind' = \"maxwell\" and no 'model.enskog'")
+    if w["regularised"] == "kinetic" and m["level"] != AUTO:
+        from .levels import get_level
+
+        try:
+            regularised = get_level(m["level"]).options.get("regularised", False)
+        except GranhydroError:
+            regularised = True        # an unknown level is refused below, by name
+        if not regularised:
+            raise CaseFileError(f"'walls.regularised' = \"kinetic\" sets the wall condition of "
+                                f"R14's regularised moments; level {m['level']!r} has none "
+                                f"(use model.level = \"R14\" or \"auto\", or leave the key "
+                                f"out)")
     from .auto_level import LADDER, check_accuracy, check_case
 
     accuracy = check_accuracy(m["accuracy"])
