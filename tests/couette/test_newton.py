@@ -116,7 +116,7 @@ def test_bordered_step_equals_dense_constraint_rows(walls, St, rng):
     V = scheme.hybrid(U)
     sc = field_scales(U, m.fields)
     R = scheme.rate_data(V)
-    Jb = nw.jacobian_blocks(scheme, V, sc, R)
+    Jb = nw.jacobian_blocks(scheme, V, sc)
     inv = nw._invariants(m)
     assert len(inv) == (2 if walls == "specular" else 1)
     g = rng.normal(size=len(inv)) * sc[inv] * 1e-3

@@ -92,7 +92,7 @@ FD_STEPS = {1: 1e-7, 2: 1e-5, 4: 1e-3}
 @njit(cache=True, nogil=True)
 def banded_jacobian(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamma_gas,
                     inv_tau, e, sigma, m, g0, second, limiter, damping, damping_onset, h, radius, ncol,
-                    periodic, offsets, weights, R0, Jb):
+                    periodic, offsets, weights, Jb):
     """Coloured finite-difference Jacobian of :func:`granhydro.couette.kernels.rhs` at ``V``.
 
     ``Jb[i, radius + d, a, k] = dR[a, i] / dV[k, i + d]`` (``d = -radius .. radius``, cell
@@ -104,7 +104,7 @@ def banded_jacobian(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamm
     sources (collisional production and drag, :func:`~granhydro.couette.kernels.cell_source`)
     cell by cell into the diagonal block, ``nf`` source evaluations per cell and offset
     instead of ``ncol nf`` (the productions of A10/A14 cost 14-40 us per cell, the transport
-    far less).  ``R0`` is not read (kept for the call's shape).
+    far less).
     """
     nf, N = V.shape
     Vp = V.copy()
@@ -304,7 +304,7 @@ def solve_bordered(AB, ipiv, kl, ku, replace, b, X):
 # Python layer --------------------------------------------------------------------------
 
 def jacobian_blocks(scheme: CouetteScheme, V: np.ndarray, scale: np.ndarray,
-                    R0: np.ndarray | None = None, order: int = 2) -> np.ndarray:
+                    order: int = 2) -> np.ndarray:
     """Block-banded Jacobian ``(N, 2 r + 1, nf, nf)`` of ``scheme.rate_data`` at ``V``
     (see :func:`banded_jacobian`); ``scale`` the field scales (step ``FD_STEPS[order]
     scale``), ``order`` of the finite differences 1, 2 or 4 (:data:`FD_STENCILS`)."""
@@ -314,24 +314,19 @@ def jacobian_blocks(scheme: CouetteScheme, V: np.ndarray, scale: np.ndarray,
     ncol = n_colours(N, r, periodic)
     V = np.ascontiguousarray(V, dtype=float)
     offsets, weights = (np.array(x) for x in FD_STENCILS[order])
-    if R0 is None and 0.0 in offsets:
-        R0 = scheme.rate_data(V)
     Jb = np.zeros((N, 2 * r + 1, nf, nf))
     step = FD_STEPS[order] * np.asarray(scale, dtype=float)
-    E0 = None
-    if scheme.enskog_args is not None and R0 is not None:
-        # R0 is the full rate; the two Jacobians below need their own parts of it
-        E0 = scheme.add_enskog(V, np.zeros_like(V))
-        R0 = R0 - E0
     banded_jacobian(V, scheme.y, *scheme.kernel_args, step, r, ncol, periodic, offsets,
-                    weights, V if R0 is None else R0, Jb)
+                    weights, Jb)
     if scheme.enskog_args is not None:
         from .enskog import banded_jacobian_enskog
 
+        # the Enskog rate at V, for a stencil with a zero offset
+        E0 = scheme.add_enskog(V, np.zeros_like(V)) if 0.0 in offsets else V
         m = scheme.model
         banded_jacobian_enskog(V, m.dy, m.tag, m.bc[0], m.bc[1], m.shear_shift, scheme._lo,
                                scheme._hi, *scheme.enskog_args, step, r, ncol, periodic, offsets, weights,
-                               V if E0 is None else E0, Jb)
+                               E0, Jb)
     scheme.n_evaluations += ncol * nf * int(np.count_nonzero(offsets))
     return Jb
 
@@ -541,7 +536,7 @@ def newton_steady(model: CouetteModel, U0: np.ndarray, *, tolerance: float = 1e-
         chord = (factors is not None and dtau0 >= CHORD_MIN_DTAU and
                  r < CHORD_RATIO * history[-2])
         if not chord:
-            Jb = jacobian_blocks(scheme, V, scale, R, order=order)
+            Jb = jacobian_blocks(scheme, V, scale, order=order)
             factors = None if periodic else _BandedFactors(Jb, diag, scale, inv)
             if factors is not None and not factors.ok:
                 factors = None
