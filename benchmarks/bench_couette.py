@@ -87,8 +87,8 @@ def steady_pipeline(quick: bool) -> None:
     V = sch.hybrid(s.state)
     sc = field_scales(s.state, m.fields)
     R = sch.rate_data(V)
-    tj = _best(lambda: newton.jacobian_blocks(sch, V, sc, R))
-    Jb = newton.jacobian_blocks(sch, V, sc, R)
+    tj = _best(lambda: newton.jacobian_blocks(sch, V, sc))
+    Jb = newton.jacobian_blocks(sch, V, sc)
     inv = newton._invariants(fine)
     ts = _best(lambda: newton._step_banded(Jb, 0.0, sc, R, inv, np.zeros(len(inv))))
     print(f"  one Newton step at N={m.N}: Jacobian {tj * 1e3:.1f} ms (5 colours x {len(m.fields)} "
