@@ -72,3 +72,13 @@ def test_cli_auto_json_and_refusals(capsys):
         assert "--model auto" in capsys.readouterr().err
     assert main(["shear", "--e", "0.9", "--accuracy", "0.02"]) == 2
     assert "--accuracy applies to --model auto" in capsys.readouterr().err
+
+
+def test_fixed_level_text_says_its_model_error_is_not_estimated(capsys):
+    """`granhydro shear` at a fixed level ends with the line naming the level and the way to
+    an estimate; its numbers are those of the library call."""
+    assert main(["shear", "--e", "0.9", "--St", "10", "--no-enskog"]) == 0
+    out = capsys.readouterr().out
+    assert "model error not estimated at a fixed level (G14); --model auto" in out
+    st = steady_shear(0.9, 10.0, 0.01)
+    assert f"T*           = {st.T_star:.10g}" in out

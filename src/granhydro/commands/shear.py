@@ -320,4 +320,6 @@ def run(args: argparse.Namespace) -> int:
     print("  P* = P/(rho (gamma_dot sigma/2)^2) (total stress) =")
     for row in st.P_star:
         print("     [" + ", ".join(f"{x:14.8g}" for x in row) + "]")
+    print(f"  model error not estimated at a fixed level ({st.model}); --model auto compares "
+          f"two closures and escalates to the DSMC (docs/regularised.md §8)")
     return 0
