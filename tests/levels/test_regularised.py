@@ -141,11 +141,12 @@ def _grad_values(u):
             np.einsum("n,n,na,nb->ab", w, C[:, 1], C, C))
 
 
-def _kurtosis_residual(U, y0):
-    """Res[C^4 C_y] of eq. (R1) over (12) with grad u = 0 (eq. (R10)): the time derivative
-    of the Grad value of rho <C^4 C_y> by the chain rule over the fields (central
-    differences of the quadrature), the fields' rates from their own balance laws (R1)
-    over (12)."""
+def _kurtosis_residual(U, y0, a=1):
+    """Res[C^4 C_a] of eq. (R1) over (12) with grad u = 0 (eq. (R10) for a = y): the time
+    derivative of the Grad value of rho <C^4 C_a> by the chain rule over the fields
+    (central differences of the quadrature), the fields' rates from their own balance laws
+    (R1) over (12), the flux d_y rho<C^4 C_y C_a> and <d(C^4 C_a)/dC_b> d_y P_by with
+    <d(C^4 C_a)/dC_b> = (4 rho<C^2 C_b C_a> + rho<C^4> d_ba)/rho."""
     u = U(y0)
     rho, T, P, Pi, q, a2 = _state(u)
     d = lambda k: d6(lambda y: _grad_values(U(y))[k], y0)  # noqa: E731
@@ -167,10 +168,10 @@ def _kurtosis_residual(U, y0):
         sc = h * max(1.0, abs(u[k]))
         up[k] += sc
         um[k] -= sc
-        grad_g[k] = (_grad_values(up)[0][1] - _grad_values(um)[0][1]) / (2 * sc)
-    # <d(C^4 C_y)/dC_b> = (4 rho<C^2 C_b C_y> + rho<C^4> d_by)/rho
-    dpsi = (4 * _grad_values(u)[2] + _grad_values(u)[3] * np.array([0.0, 1.0, 0.0])) / rho
-    return grad_g @ dt + d(1)[1] - dpsi @ dP
+        grad_g[k] = (_grad_values(up)[0][a] - _grad_values(um)[0][a]) / (2 * sc)
+    W4 = _moments(u)[3]                    # rho <C_a C_b C^2>
+    dpsi = (4 * W4[:, a] + _grad_values(u)[3] * np.eye(3)[a]) / rho
+    return grad_g @ dt + d(1)[a] - dpsi @ dP
 
 
 def test_kurtosis_flux_equals_the_balance_law_residual(rng):
@@ -196,36 +197,6 @@ def test_kurtosis_flux_equals_the_balance_law_residual(rng):
                 assert got0 == pytest.approx(ref, rel=1e-6, abs=1e-8 * rho * T**2.5)
 
 
-def _kurtosis_residual_x(U, y0):
-    """Res[C^4 C_x] of eq. (R1) over (12), velocity gradients dropped: as
-    :func:`_kurtosis_residual` for the x component (flux d_y rho<C^4 C_y C_x>, chain rule of
-    the Grad value of rho<C^4 C_x>, <d(C^4 C_x)/dC_b> = (4 rho<C^2 C_b C_x> + rho<C^4>
-    d_bx)/rho)."""
-    u = U(y0)
-    rho, T, P, Pi, q, a2 = _state(u)
-    d = lambda k: d6(lambda y: _grad_values(U(y))[k], y0)  # noqa: E731
-    dP = d6(lambda y: _state(U(y))[2], y0)[:, 1]
-    dt = np.zeros(10)
-    dtP = -d(4)
-    dt[3], dt[4], dt[5], dt[6] = dtP[0, 0], dtP[1, 1], dtP[2, 2], dtP[0, 1]
-    dtq2 = -d(2) + (2 * P + np.trace(P) * np.eye(3)) @ dP / rho
-    dt[7], dt[8] = dtq2[0] / 2, dtq2[1] / 2
-    dtc4 = -d(0)[1] + 8 * q @ dP / rho
-    dtT = (dt[3] + dt[4] + dt[5]) / (3 * rho)
-    dt[9] = dtc4 / (15 * rho * T * T) - 2 * (1 + a2) * dtT / T
-    h = 1e-5
-    grad_g = np.zeros(10)
-    for k in range(10):
-        up, um = u.copy(), u.copy()
-        sc = h * max(1.0, abs(u[k]))
-        up[k] += sc
-        um[k] -= sc
-        grad_g[k] = (_grad_values(up)[0][0] - _grad_values(um)[0][0]) / (2 * sc)
-    W4 = _moments(u)[3]                    # rho <C_a C_b C^2>
-    dpsi = (4 * W4[:, 0] + _grad_values(u)[3] * np.array([1.0, 0.0, 0.0])) / rho
-    return grad_g @ dt + d(1)[0] - dpsi @ dP
-
-
 def test_wall_even_moments_equal_the_balance_law_residuals(rng):
     """``regularised_wall_even`` (R_xx, Y_x: the even regularised moments only the kinetic
     wall conditions use, docs/regularised.md §3) is -Res/nu with R14's rules: R_xx against
@@ -244,7 +215,7 @@ def test_wall_even_moments_equal_the_balance_law_residuals(rng):
         nu_Y = RG.kurtosis_rate(0.8) * rho * math.sqrt(T)
         res_w = _reference_residuals(U, y0)[1]
         assert -out[0] * nu_R == pytest.approx(res_w[0, 0], rel=1e-7, abs=1e-9)
-        ref = _kurtosis_residual_x(U, y0)
+        ref = _kurtosis_residual(U, y0, a=0)
         assert -out[1] * nu_Y == pytest.approx(ref, rel=1e-6, abs=1e-8 * rho * T**2.5)
 
 
