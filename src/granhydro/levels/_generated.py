@@ -4522,4 +4522,4 @@ def homogeneous_rate(level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, 
     _homogeneous_rate_of_tag(level, y, rho, gd, inv_tau, e, sigma, m, g0, second, prod, dy)
 
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "7f8e204f2885fb29"
+INPUTS_HASH = "9c59a712bf72a939"

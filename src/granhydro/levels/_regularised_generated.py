@@ -570,4 +570,4 @@ def regularised_wall_even(u, du, e, sigma, m, g0, out):
     out[1] = (7/9)*w0*(8*P_xy*w11*w15 + P_yy*w12 + P_yy*w14 + P_zz*w12 + P_zz*w14 - d_P_xx*w10 - d_P_xx*w7 - d_P_xx*w9 - d_P_yy*w10 - d_P_yy*w7 - d_P_yy*w9 - d_P_zz*w10 - d_P_zz*w7 - d_P_zz*w9 + 24*d_q_y*q_x + 10*w15*w16 + w17*w18 + w17*w19 + w18*w20 + w18*w21 + w19*w20 + w19*w21)/nu_Y
 
 #: hash of the derivation's inputs (python -m granhydro.derive)
-INPUTS_HASH = "51ba5779cd29ad46"
+INPUTS_HASH = "9457957234ede0e7"

@@ -303,6 +303,16 @@ def extra_rate_formulas() -> str:
             "dalpha2/dt += -d_y Y_y / (15 rho T^2)")
 
 
+def _kernel_head(signature: str, doc: list[str], rate_lines: list[str], U, dU) -> list[str]:
+    """The first lines of a generated flux kernel ``signature``: decorator, docstring
+    ``doc``, the state ``u`` and gradient ``du`` unpacked (G14 layout), ``T`` and the
+    ``rate_lines`` (the collision rates the kernel's expressions use)."""
+    out = ["", "", "@njit(cache=True, nogil=True)", f"def {signature}:", *doc]
+    out += unpack([str(x) for x in U], "u")
+    out += unpack([str(x) for x in dU], "du")
+    return out + ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)", *rate_lines]
+
+
 def generate_source() -> str:
     """Source text of ``levels/_regularised_generated.py``."""
     spec, U, dU = fields_and_gradients()
@@ -341,17 +351,12 @@ def generate_source() -> str:
              "analysis only: gradients of Pi, q, alpha2 in m and R (R14's first version, "
              "docs/regularised.md §4, §6)")):
         moms = regularised_moments(variant)
-        out += ["", "", "@njit(cache=True, nogil=True)",
-                f"def {fname}(u, du, e, sigma, m, g0, out):",
-                '    """out = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy) at the state u with gradient',
-                f'    du (G14 layout), eq. (R4) of docs/regularised.md; {doc}."""']
-        out += unpack([str(x) for x in U], "u")
-        out += unpack([str(x) for x in dU], "du")
-        out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
-                "    km, kR = rates(e)",
-                "    base = g0 * sigma * sigma * (rho / m) * sqrt(T)",
-                "    nu_m = km * base",
-                "    nu_R = kR * base"]
+        out += _kernel_head(
+            f"{fname}(u, du, e, sigma, m, g0, out)",
+            ['    """out = (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy) at the state u with gradient',
+             f'    du (G14 layout), eq. (R4) of docs/regularised.md; {doc}."""'],
+            ["    km, kR = rates(e)", "    base = g0 * sigma * sigma * (rho / m) * sqrt(T)",
+             "    nu_m = km * base", "    nu_R = kR * base"], U, dU)
         out += assign([(f"out[{k}]", moms[n]) for k, n in enumerate(FLUX_NAMES)], prefix="r")
     parts = kurtosis_flux_gradient_parts()
     head = '    """Y_y = rho <C^4 C_y> - (value under (12)) at the state u with gradient du (G14'
@@ -367,26 +372,18 @@ def generate_source() -> str:
             ("kurtosis_flux_no_Pi_dT", kurtosis_flux(True) - parts["T_Pi"],
              "layout); analysis only: R14's Y_y without its Pi_yy d T term "
              "(docs/regularised.md §5)")):
-        out += ["", "", "@njit(cache=True, nogil=True)",
-                f"def {fname}(u, du, e, sigma, m, g0):", head, f'    {doc}."""']
-        out += unpack([str(x) for x in U], "u")
-        out += unpack([str(x) for x in dU], "du")
-        out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
-                "    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)"]
+        out += _kernel_head(
+            f"{fname}(u, du, e, sigma, m, g0)", [head, f'    {doc}."""'],
+            ["    nu_Y = kurtosis_rate(e) * g0 * sigma * sigma * (rho / m) * sqrt(T)"], U, dU)
         out += assign([("val", expr)], prefix="r")
         out += ["    return val"]
     even = wall_even_moments()
-    out += ["", "", "@njit(cache=True, nogil=True)",
-            "def regularised_wall_even(u, du, e, sigma, m, g0, out):",
-            '    """out = (R_xx, Y_x) at the state u with gradient du (G14 layout): the even',
-            "    regularised moments that only the kinetic wall conditions of a Maxwell wall face",
-            '    need (docs/regularised.md §3); R14\'s rules (rho, T gradients kept)."""']
-    out += unpack([str(x) for x in U], "u")
-    out += unpack([str(x) for x in dU], "du")
-    out += ["    T = (P_xx + P_yy + P_zz) / (3.0 * rho)",
-            "    km, kR = rates(e)",
-            "    base = g0 * sigma * sigma * (rho / m) * sqrt(T)",
-            "    nu_R = kR * base",
-            "    nu_Y = kurtosis_rate(e) * base"]
+    out += _kernel_head(
+        "regularised_wall_even(u, du, e, sigma, m, g0, out)",
+        ['    """out = (R_xx, Y_x) at the state u with gradient du (G14 layout): the even',
+         "    regularised moments that only the kinetic wall conditions of a Maxwell wall face",
+         '    need (docs/regularised.md §3); R14\'s rules (rho, T gradients kept)."""'],
+        ["    km, kR = rates(e)", "    base = g0 * sigma * sigma * (rho / m) * sqrt(T)",
+         "    nu_R = kR * base", "    nu_Y = kurtosis_rate(e) * base"], U, dU)
     out += assign([(f"out[{k}]", even[n]) for k, n in enumerate(WALL_EVEN_NAMES)], prefix="w")
     return "\n".join(out) + "\n"
