@@ -2,7 +2,7 @@
 docs/performance.md "Cost against N").
 
     PYTHONPATH=src python docs/scripts/steady_fine_grids.py r14 [--ptc]
-    PYTHONPATH=src python docs/scripts/steady_fine_grids.py narrow [--level G14|R14]
+    PYTHONPATH=src python docs/scripts/steady_fine_grids.py narrow [--level G14|R14] [--check]
 
 ``r14``: R14 on the main case (``cases/couette_suspension_r14.toml``) solved by the steady
 pipeline at N = 1600, then Newton on N = 2000, 2400, 2800, 3200, each started from the
@@ -11,11 +11,13 @@ steps, the centre T* and the largest |u_y| (reduced units). ``--ptc``
 also starts N = 3200 directly from N = 1600 with pseudo-time steps dtau0 = 100, 10, 1
 (1/gamma_dot; 200 steps each).  About 2 min (``--ptc`` adds about 4 min).
 
-``narrow``: the main case's suspension with H = 5, 10, 20, 40 lambda and St = 7, 20, inf,
+``narrow``: the main case's suspension with H = 5, 10, 20, 40 lambda and St = 7, 10, 20, inf,
 steady pipeline up to N = 256 (400 from 20 lambda) with the refinement check off; prints
 each grid level's change (field scales, the field it is in) and checks the channel's
 symmetry (u_x odd, rho even).  St = inf between specular walls has no sheared state (u_x is
-rounding noise), so its rows' changes and symmetry defect measure noise.  About 1 min.
+rounding noise), so its rows' changes and symmetry defect measure noise.  ``--check`` keeps
+the pipeline's refinement check on and prints which rows it refuses, and why (the first
+200 characters of the error).  About 1 min.
 """
 
 from __future__ import annotations
@@ -74,19 +76,20 @@ def r14(ptc: bool) -> None:
                 print(f"N = 3200 from 1600, dtau0 = {d:g}: {str(exc)[:100]}", flush=True)
 
 
-def narrow(level: str) -> None:
+def narrow(level: str, check: bool = False) -> None:
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
     tmp = Path(tempfile.mkdtemp())
     for H in (5.0, 10.0, 20.0, 40.0):
-        for St in (7.0, 20.0, math.inf):
+        for St in (7.0, 10.0, 20.0, math.inf):
             m = dataclasses.replace(case.model, level=level, St=St,
                                     H=H * case.model.mean_free_path, N=256 if H <= 10 else 400)
             out = tmp / f"H{H:g}_St{St:g}.h5"
             try:
-                steady_state(m, out=out, T_star=case.T_star, refinement_check=False,
+                steady_state(m, out=out, T_star=case.T_star, refinement_check=check,
                              parameters={"model": m.as_dict()})
             except GranhydroError as exc:
-                print(f"H = {H:g} lambda, St = {St:g}: {str(exc)[:90]}", flush=True)
+                print(f"H = {H:g} lambda, St = {St:g}: {str(exc)[:200 if check else 90]}",
+                      flush=True)
                 continue
             with h5py.File(out, "r") as f:
                 seq = json.loads(f.attrs["steady_solver"])["newton"]
@@ -104,11 +107,13 @@ def main() -> None:
     ap.add_argument("what", choices=("r14", "narrow"))
     ap.add_argument("--ptc", action="store_true")
     ap.add_argument("--level", default="G14")
+    ap.add_argument("--check", action="store_true",
+                    help="narrow: keep the refinement check on (which rows it refuses)")
     args = ap.parse_args()
     if args.what == "r14":
         r14(args.ptc)
     else:
-        narrow(args.level)
+        narrow(args.level, args.check)
 
 
 if __name__ == "__main__":
