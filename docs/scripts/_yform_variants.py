@@ -222,14 +222,11 @@ def install_couplings(K, which: str, e: float, model=None):
             Fr[12, j] = 0.5 * kqY * base * Yy / T
         return Fr
 
+    shipped_rate = K.regularised_rate   # the divergence of rows 0-6, as shipped
+
     @njit
     def rate(Fr, i, ui, dy, out):
-        for c in range(4):
-            out[3 + c, i] -= (Fr[c, i + 1] - Fr[c, i]) / dy
-        out[7, i] -= 0.5 * (Fr[4, i + 1] - Fr[4, i]) / dy
-        out[8, i] -= 0.5 * (Fr[5, i + 1] - Fr[5, i]) / dy
-        T = (ui[3] + ui[4] + ui[5]) / (3.0 * ui[0])
-        out[9, i] -= (Fr[6, i + 1] - Fr[6, i]) / dy / (15.0 * ui[0] * T * T)
+        shipped_rate(Fr, i, ui, dy, out)
         for c in range(6):  # productions: P_xx, P_yy, P_zz, P_xy, q_x, q_y
             out[3 + c, i] += 0.5 * (Fr[7 + c, i] + Fr[7 + c, i + 1])
 
