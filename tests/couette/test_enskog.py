@@ -44,13 +44,20 @@ def _uniform(scheme, st):
     return U
 
 
-def _terms(model, U):
-    """Cell values of chi (gradient part) and theta_y of a primitive state (nf, N)."""
+def _padded(model, U):
+    """A primitive state (nf, N) with the scheme's two ghost cells on each side."""
     nf, N = U.shape
     Up = np.empty((nf, N + 4))
     Up[:, 2:-2] = U
     lo, hi = model.wall_data()
     fill_ghosts(Up, model.tag, model.bc[0], model.bc[1], model.shear_shift, lo, hi)
+    return Up
+
+
+def _terms(model, U):
+    """Cell values of chi (gradient part) and theta_y of a primitive state (nf, N)."""
+    N = U.shape[1]
+    Up = _padded(model, U)
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
     cell_terms(Up, model.dy, couette_coefficients(model.e), model.g0, True, chi, th)
@@ -349,11 +356,8 @@ def _terms_g0(model, U):
     """:func:`_terms` with the model's local g0 per padded cell."""
     from granhydro.couette.enskog import cell_terms_g0, g0_local
 
-    nf, N = U.shape
-    Up = np.empty((nf, N + 4))
-    Up[:, 2:-2] = U
-    lo, hi = model.wall_data()
-    fill_ghosts(Up, model.tag, model.bc[0], model.bc[1], model.shear_shift, lo, hi)
+    N = U.shape[1]
+    Up = _padded(model, U)
     G = np.array([g0_local(model.phi / model.rho * r) for r in Up[0]])
     chi = np.zeros((7, N + 4))
     th = np.zeros((9, N + 4))
