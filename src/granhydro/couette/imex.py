@@ -33,7 +33,7 @@ from ..levels._regularised_generated import REGULARISED, kurtosis_rate, rates as
 from ..levels.tags import level_code
 from ._startup import preload_lapack
 from .enskog import add_enskog_rate, g0_local
-from .kernels import N_PRODUCTIONS, hybrid_source, max_speed, rhs
+from .kernels import N_PRODUCTIONS, cell_source_jacobian, max_speed, rhs
 from .state import check_validity, field_dimensions
 
 preload_lapack()   # the step's np.linalg solves, without the scipy.linalg package (._startup)
@@ -50,32 +50,29 @@ def _cell_to_prim(v, u):
 
 
 @njit(cache=True, nogil=True)
-def _cell_source(level, v, v_x, inv_tau, e, g0, second, prod, u, s):
-    _cell_to_prim(v, u)
-    hybrid_source(level, u, v_x, inv_tau, e, 1.0, 1.0, g0, second, prod, s)
-
-
-@njit(cache=True, nogil=True)
 def w_matrices(V, y, h, level, gamma_gas, inv_tau, e, g0, second, scale, M):
-    """Per-cell ``M_i = I - g h J_i`` with ``J_i`` the finite-difference source Jacobian."""
+    """Per-cell ``M_i = I - g h J_i`` with ``J_i`` the forward-difference source Jacobian
+    (:func:`granhydro.couette.kernels.cell_source_jacobian`, step ``1e-7`` of each field's
+    scale; reduced units, sigma = m = 1)."""
     nf, N = V.shape
     prod = np.empty(N_PRODUCTIONS)
     u = np.empty(nf)
-    f = np.empty(nf)
-    fp = np.empty(nf)
     x = np.empty(nf)
+    f = np.empty(nf)
+    acc = np.empty(nf)
+    J = np.empty((nf, nf))
+    d = 1e-7 * scale
     for i in range(N):
+        cell_source_jacobian(level, V[:, i], gamma_gas * y[i], inv_tau, e, 1.0, 1.0, g0,
+                             second, d, _FORWARD_OFFSETS, _FORWARD_WEIGHTS, prod, u, x, f, acc, J)
         for a in range(nf):
-            x[a] = V[a, i]
-        vx = gamma_gas * y[i]
-        _cell_source(level, x, vx, inv_tau, e, g0, second, prod, u, f)
-        for c in range(nf):
-            d = 1e-7 * scale[c]
-            x[c] += d
-            _cell_source(level, x, vx, inv_tau, e, g0, second, prod, u, fp)
-            x[c] -= d
-            for a in range(nf):
-                M[i, a, c] = (1.0 if a == c else 0.0) - _GAMMA * h * (fp[a] - f[a]) / d
+            for c in range(nf):
+                M[i, a, c] = (1.0 if a == c else 0.0) - _GAMMA * h * J[a, c]
+
+
+#: forward difference f(v + h) - f(v), over h
+_FORWARD_OFFSETS = np.array([1.0, 0.0])
+_FORWARD_WEIGHTS = np.array([1.0, -1.0])
 
 
 @njit(cache=True, nogil=True)

@@ -354,6 +354,28 @@ def cell_source(level, v, v_x, inv_tau, e, sigma, m, g0, second, prod, u, out):
 
 
 @njit(cache=True, nogil=True)
+def cell_source_jacobian(level, v, v_x, inv_tau, e, sigma, m, g0, second, h, offsets, weights,
+                         prod, u, x, f, acc, J):
+    """Finite-difference Jacobian ``J[a, k] = d src_a / d v_k`` of one cell's local source
+    (:func:`cell_source`) at ``v``: ``sum_n weights[n] src(v + offsets[n] h_k e_k) / h_k``
+    (the stencils of ``newton.FD_STENCILS``); ``prod, u, x, f, acc`` are work arrays."""
+    nf = v.shape[0]
+    for a in range(nf):
+        x[a] = v[a]
+    for k in range(nf):
+        hk = h[k]
+        acc[:] = 0.0
+        for n in range(offsets.shape[0]):
+            x[k] = v[k] + offsets[n] * hk
+            cell_source(level, x, v_x, inv_tau, e, sigma, m, g0, second, prod, u, f)
+            for a in range(nf):
+                acc[a] += weights[n] * f[a]
+        x[k] = v[k]
+        for a in range(nf):
+            J[a, k] = acc[a] / hk
+
+
+@njit(cache=True, nogil=True)
 def regularised_faces(U, Ub, dy, level, maxwell_lo, maxwell_hi, e, sigma, m, g0):
     """Regularised moments (m_yxx, m_yyy, m_yzz, m_yxy, R_xy, R_yy, Y_y) on every face
     (docs/regularised.md eqs. (R4), (R10)): the face average of the reconstructed states and

@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import GranhydroError
-from .kernels import N_PRODUCTIONS, cell_source, rate_parts
+from .kernels import N_PRODUCTIONS, cell_source_jacobian, rate_parts
 from .model import CouetteModel
 from .scheme import CouetteScheme
 from .state import check_validity, field_scales, steady_residual
@@ -153,21 +153,13 @@ def banded_jacobian(V, y, dy, level, bc_lo, bc_hi, shift, wall_lo, wall_hi, gamm
     x = np.empty(nf)
     f = np.empty(nf)
     sacc = np.empty(nf)
+    Jc = np.empty((nf, nf))
     for i in range(N):
-        vx = gamma_gas * y[i]
+        cell_source_jacobian(level, V[:, i], gamma_gas * y[i], inv_tau, e, sigma, m, g0, second,
+                             h, offsets, weights, prod, u, x, f, sacc, Jc)
         for a in range(nf):
-            x[a] = V[a, i]
-        for k in range(nf):
-            hk = h[k]
-            sacc[:] = 0.0
-            for n in range(offsets.shape[0]):
-                x[k] = V[k, i] + offsets[n] * hk
-                cell_source(level, x, vx, inv_tau, e, sigma, m, g0, second, prod, u, f)
-                for a in range(nf):
-                    sacc[a] += weights[n] * f[a]
-            x[k] = V[k, i]
-            for a in range(nf):
-                Jb[i, radius, a, k] += sacc[a] / hk
+            for k in range(nf):
+                Jb[i, radius, a, k] += Jc[a, k]
     return 0
 
 

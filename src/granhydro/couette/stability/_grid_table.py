@@ -9,7 +9,7 @@ interpolation errors at the midpoints of the edges along e and along 1/St.
 from math import nan
 
 #: per level: table.table_key of the kernels and analysis the entries came from
-KEYS = {'A14': 'c2129290b2a01200', 'G13': '995991008babae83', 'G14': '60f5cc5f579c6753', 'R14': '5204e1ba1fb36a66'}
+KEYS = {'A14': '30573f6bea3f3350', 'G13': 'f86002cf9c29d54f', 'G14': '2de83d3b79caf41c', 'R14': '0766352e9964c411'}
 TABLE = {
     ('G13', 'linear', 'none'): (
       (
