@@ -60,6 +60,19 @@ def test_ladder_stops_at_the_first_agreeing_pair():
     assert me.estimate == pytest.approx(10.0 / 100.0, rel=1e-14)
 
 
+def test_a_moment_level_choice_says_what_its_estimate_cannot_see():
+    """The one-line summary of a choice by agreeing closures names the blind spot (errors
+    both closures share); a DSMC-based estimate carries no such caveat."""
+    from granhydro.auto_level import describe
+
+    table = {"G14": _vals(100.0), "R14": _vals(101.0)}
+    me = climb(("G14", "R14"), table.__getitem__, 0.02, dsmc=None).to_dict()
+    assert me["basis"] == "levels agree"
+    assert "an error both share" in describe(me)
+    me["basis"] = "dsmc standard error"
+    assert "share" not in describe(me)
+
+
 def test_each_quantity_counts_and_a_failed_level_is_skipped():
     """The estimate is the largest of the four relative differences (here the slip); a level
     whose run fails is recorded with its error and the next pair is compared."""

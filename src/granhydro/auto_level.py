@@ -309,10 +309,20 @@ def run_auto(case, out: str | Path, *, progress=False, measure=None, dsmc=None):
 
 
 def describe(me: dict) -> str:
-    """One line for ``granhydro run`` / ``inspect``."""
+    """One line for ``granhydro run`` / ``inspect`` / ``shear``.
+
+    When a moment level was chosen (``basis = "levels agree"``) the line says that the
+    estimate is a difference between closures, which cannot see an error they share.
+    """
     rungs = ", ".join(
         f"{r['level']} ({r['wall_time']:.1f} s"
         + (f", diff {r['difference']:.3g}" if r.get("difference") is not None else "")
         + (", failed" if r.get("error") else "") + ")" for r in me.get("levels", []))
-    return (f"{me.get('estimate', math.nan):.3g} (chosen {me.get('chosen')}, accuracy "
+    line = (f"{me.get('estimate', math.nan):.3g} (chosen {me.get('chosen')}, accuracy "
             f"{me.get('accuracy', math.nan):g}, {me.get('basis')}; levels run: {rungs})")
+    if me.get("basis") == "levels agree":
+        # measured: between thermal walls R14 is chosen at accuracy 0.05 with estimate 0.038
+        # and a slip 8.6 % off the particles (docs/regularised.md §8)
+        line += ("; the difference of two closures: an error both share (e.g. of the "
+                 "wall model between thermal walls) is not in it")
+    return line
