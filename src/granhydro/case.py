@@ -46,7 +46,7 @@ A case file selects the scene and nothing more than it needs::
     T_star = 100.0          # initial uniform temperature / (gamma_dot sigma/2)^2
 
     [run]
-    solver = "auto"         # "auto" | "rk45" | "rk4" | "imex" | "steady" (granhydro.couette.drivers)
+    solver = "auto"         # "auto" | "rk45" | "rk4" | "imex" | "implicit" | "steady" (granhydro.couette.drivers)
     t_end = 500.0           # strain, i.e. in units of 1/gamma_dot
     interval = 5.0          # storage and check interval, 1/gamma_dot
     tolerance = 1e-8        # steady residual (per 1/gamma_dot) at which the run stops

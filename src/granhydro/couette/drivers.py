@@ -81,12 +81,14 @@ def time_march(model: CouetteModel, *, t_end: float, out=None, interval: float =
         ``sigma/(gamma_dot sigma/2) = 2/gamma_dot``); the conversion happens here only.
     tolerance : float
         Steady-state residual at which the run stops.
-    solver : {"rk45", "rk4", "imex"}
+    solver : {"rk45", "rk4", "imex", "implicit"}
         py-pde's adaptive Runge–Kutta (non-stiff cases), its fixed-step RK4 at the initial
-        CFL step, or the linearly implicit ROS2-W solver of :mod:`.solvers` (stiff sources:
-        coarse cells compared with lambda, small St).
+        CFL step, the linearly implicit ROS2-W solver of :mod:`.imex` with implicit local
+        sources (stiff sources: coarse cells compared with lambda, small St), or ROS2 with
+        the Jacobian of the whole rate (:mod:`.implicit`: R14 on grids finer than lambda,
+        whose explicit diffusion limit would set the IMEX step).
     cfl : float
-        Courant number of the IMEX transport step.
+        Courant number of the IMEX / implicit step.
     """
     from pde import Controller
     from pde.solvers import RungeKuttaSolver
@@ -126,8 +128,13 @@ def time_march(model: CouetteModel, *, t_end: float, out=None, interval: float =
         from .imex import IMEXSolver
 
         solv = IMEXSolver(pde, cfl=cfl)
+    elif solver == "implicit":
+        from .implicit import ImplicitROS2Solver
+
+        solv = ImplicitROS2Solver(pde, cfl=cfl)
     else:
-        raise ParameterError(f"solver must be 'rk45', 'rk4' or 'imex', got {solver!r}")
+        raise ParameterError(f"solver must be 'rk45', 'rk4', 'imex' or 'implicit', got "
+                             f"{solver!r}")
     ctrl = Controller(solv, t_range=(t_start / G, (t_start + t_end) / G), tracker=trackers)
     t0 = time.time()
     reason = "t_end reached"
@@ -424,6 +431,10 @@ def memory_estimate(model: CouetteModel, solver: str) -> float:
     n = float(len(model.fields) * model.N)
     if solver == "steady":
         return NEWTON_BYTES_PER_UNKNOWN * n + NEWTON_BYTES_PER_UNKNOWN_SQUARED * n * n
+    if solver == "implicit":
+        # the band LU (3 (3 nf - 1) + 1 diagonals) and the Jacobian blocks (5 nf per row)
+        nf = len(model.fields)
+        return (MARCH_BYTES_PER_UNKNOWN + 8.0 * (9 * nf + 5 * nf)) * n
     return MARCH_BYTES_PER_UNKNOWN * n
 
 

@@ -26,7 +26,7 @@ ENSKOG_WALLS = ("continue", "contact", "contact_sources", "continue_sources")
 #: "kinetic" R13-type kinetic conditions (the 29-moment distribution arriving)
 WALL_REGULARISED = ("grad", "kinetic")
 #: solvers of a 1-D run (granhydro.couette.drivers): "auto" picks by the level
-SOLVERS = ("auto", "rk45", "rk4", "imex", "steady")
+SOLVERS = ("auto", "rk45", "rk4", "imex", "implicit", "steady")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,190 @@
+"""Fully linearly implicit time stepping: ROS2 with the Jacobian of the whole rate.
+
+:class:`~granhydro.couette.imex.IMEXSolver` treats only the local sources implicitly, so its
+step obeys the transport's CFL limit and, for R14, the explicit limit of the regularised
+second-derivative terms, ``h <= 0.25 dy^2 / D_max`` (docs/regularised.md §5).  Below
+``dy ~ lambda`` the latter dominates: on 0.04 lambda R14 takes ~60 times G14's steps.
+:class:`ImplicitROS2Solver` is the same two-stage Rosenbrock-W method ROS2 (Verwer, Spee, Blom &
+Hundsdorfer 1999),
+
+    (I - g h J) k1 = F(V_n)
+    (I - g h J) k2 = F(V_n + h k1) - 2 k1,        g = 1 + 1/sqrt(2)
+    V_{n+1} = V_n + h (3 k1 + k2) / 2,
+
+with ``J`` the block-banded finite-difference Jacobian of the *whole* semi-discrete rate
+(transport, regularised diffusion, local sources, Enskog terms;
+:func:`granhydro.couette.newton.jacobian_blocks`, the steady solver's), factored once by the
+banded LU of :mod:`granhydro.couette.newton` and kept for several steps.  A W-method is of
+second order for any ``J``, so a kept factorisation costs accuracy only through the error
+constant, not the order; with the exact ``J`` the method is L-stable, so the diffusion no
+longer limits the step: ``h = cfl dy / max speed`` alone (a Courant number above 1 is stable
+for the linear part as well, but the waves are then resolved less accurately).
+
+What it does *not* do: it does not make an ill-posed system well posed.  The growth rates of
+the semi-discrete system are the same whatever the time stepper; G13/G14's time marching is
+still refused below its finest stable grid (:func:`granhydro.couette.stability.check_grid`,
+docs/stability.md), and an implicit step that damped those modes would be a different model.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pde.solvers.base import SolverBase
+
+from ..errors import ValidityError
+from .imex import ENSKOG_SPEED_BOUND, _GAMMA, cfl_dt
+from .newton import band_solve, factor_bordered, jacobian_blocks
+from .state import check_validity, field_scales
+
+#: refactor the W-matrix after this many steps, or when the step changed by more than
+#: :data:`STEP_CHANGE` relative to the factored one
+REFRESH_STEPS = 10
+STEP_CHANGE = 0.2
+
+
+class WMatrix:
+    """Factored ``W = I - g h J`` of the rate of ``scheme`` at ``V`` (the banded LU between
+    walls, a sparse LU in the periodic cell); :meth:`solve` gives ``W^-1 R``."""
+
+    def __init__(self, scheme, V: np.ndarray, h: float, scale: np.ndarray):
+        self.h = h
+        Jb = jacobian_blocks(scheme, V, scale, order=1)
+        N, nd, nf, _ = Jb.shape
+        self.shape = (nf, N)
+        self.periodic = scheme.model.periodic
+        if self.periodic:
+            import scipy.sparse as sps
+            import scipy.sparse.linalg as spla
+
+            from .newton import blocks_to_sparse
+
+            W = sps.identity(nf * N, format="csc") - _GAMMA * h * blocks_to_sparse(Jb, True)
+            self._lu = spla.splu(W.tocsc())
+            return
+        # B = (diag I - J) D with diag = 1/(g h), D = 1: B = W/(g h)
+        self.kl = self.ku = ((nd - 1) // 2 + 1) * nf - 1
+        self.AB, self.ipiv, ok = factor_bordered(Jb, 1.0 / (_GAMMA * h), np.ones(nf),
+                                                 np.zeros(0, dtype=np.int64))
+        if not ok:
+            raise ValidityError("the implicit step's matrix I - g h J is singular "
+                                f"(h = {h:.3g}); try a smaller run.cfl")
+
+    def solve(self, R: np.ndarray) -> np.ndarray:
+        """``W^-1 R`` for ``R`` of shape (nf, N)."""
+        nf, N = self.shape
+        if self.periodic:
+            return self._lu.solve(R.ravel()).reshape(nf, N)
+        b = np.ascontiguousarray(R.T).ravel()
+        band_solve(self.AB, self.kl, self.ku, self.ipiv, b)
+        return b.reshape(N, nf).T / (_GAMMA * self.h)
+
+
+def implicit_step(scheme, V: np.ndarray, h: float, W: WMatrix) -> tuple[np.ndarray, int]:
+    """One ROS2-W step of ``V`` (hybrid data) by ``h`` with the factored ``W``.
+
+    Returns ``(V_new, status)``: status 0, or 1 (2) if the rate at ``V`` (at the stage state)
+    is not finite, 3 if the new state is not."""
+    F = scheme.rate_data(V)
+    if not np.all(np.isfinite(F)):
+        return V, 1
+    k1 = W.solve(F)
+    Vs = V + h * k1
+    F = scheme.rate_data(Vs)
+    if not np.all(np.isfinite(F)):
+        return Vs, 2
+    k2 = W.solve(F - 2.0 * k1)
+    Vn = V + 0.5 * h * (3.0 * k1 + k2)
+    return Vn, (0 if np.all(np.isfinite(Vn)) else 3)
+
+
+def step_size(scheme, V: np.ndarray, cfl: float) -> float:
+    """``cfl dy / max speed`` (reduced time), the characteristic speeds raised by the Enskog
+    fluxes' bound (docs/enskog.md §6.1) when they are on; no diffusion limit."""
+    m = scheme.model
+    h = cfl_dt(V, m.dy, m.tag, cfl)
+    if scheme.enskog_args is not None:
+        from .enskog import g0_local
+
+        g0, phi_rho = scheme.enskog_args[1], scheme.enskog_args[3]
+        g = np.array([g0_local(phi_rho * r) if phi_rho > 0.0 else g0 for r in V[0]])
+        h /= float(np.max(1.0 + ENSKOG_SPEED_BOUND * g * V[0]))
+    return h
+
+
+class ImplicitROS2Solver(SolverBase):
+    """Linearly implicit ROS2 with the Jacobian of the whole rate (module docstring).
+
+    Parameters
+    ----------
+    pde : CouettePDE
+    cfl : float
+        Courant number of the step (``h = cfl dy / max speed``), > 0.
+    refresh : int
+        Steps between refactorisations of ``W`` (also refactored when the step changed by more
+        than :data:`STEP_CHANGE`), >= 1.
+    fixed_dt : float, optional
+        A constant step (reduced time) instead of the CFL step (convergence studies).
+    """
+
+    name = "granhydro-implicit"
+
+    def __init__(self, pde, *, cfl: float = 0.4, refresh: int = REFRESH_STEPS,
+                 fixed_dt: float | None = None, backend: str = "numpy"):
+        super().__init__(pde, backend=backend)
+        if not (cfl > 0.0 and math.isfinite(cfl)):
+            raise ValueError(f"cfl = {cfl!r} must be a finite number > 0")
+        if int(refresh) != refresh or refresh < 1:
+            raise ValueError(f"refresh = {refresh!r} must be an integer >= 1")
+        self.cfl, self.refresh, self.fixed_dt = float(cfl), int(refresh), fixed_dt
+        self.info.update(cfl=self.cfl, refresh=self.refresh, factorisations=0)
+
+    def make_stepper(self, state, dt=None):
+        pde = self.pde
+        m = pde.model
+        scheme = pde.scheme
+        info = self.info
+        info.update(dt_adaptive=self.fixed_dt is None, steps=0, stochastic=False,
+                    dt=float("nan"))
+        G = m.gamma_dot
+        held: dict = {}
+
+        def stepper(st, t_start: float, t_end: float) -> float:
+            V = st.data
+            t = t_start
+            while t < t_end - 1e-12 * max(1.0, abs(t_end)):
+                h = self.fixed_dt if self.fixed_dt is not None else step_size(scheme, V,
+                                                                               self.cfl)
+                h = min(h, t_end - t)
+                W = held.get("W")
+                if (W is None or held["age"] >= self.refresh
+                        or abs(h - W.h) > STEP_CHANGE * W.h):
+                    W = WMatrix(scheme, V, h, np.maximum(field_scales(pde.primitive(V), m.fields),
+                                                          1e-300))
+                    held.update(W=W, age=0)
+                    info["factorisations"] += 1
+                Vn, status = implicit_step(scheme, V, h, W)
+                held["age"] += 1
+                if status:
+                    _raise_invalid(pde, m, Vn, t * G, status)
+                V[...] = Vn
+                t += h
+                info["steps"] += 1
+                info["dt"] = h
+            return t
+
+        return stepper
+
+
+def _raise_invalid(pde, m, W: np.ndarray, t: float, status: int) -> None:
+    """A :class:`ValidityError` naming field, position and time instead of NaN."""
+    check_validity(pde.primitive(W), m.fields, pde.y, t)
+    R = pde.rate_data(W)
+    bad = np.argwhere(~np.isfinite(R))
+    if status == 3 or not bad.size:
+        raise ValidityError(f"the implicit step left finite states at t = {t:.6g}", time=t)
+    i = int(bad[0][1])
+    raise ValidityError(f"the rate is not finite at y = {pde.y[i]:.6g}, t = {t:.6g} "
+                        "(reconstructed face states left the model's validity)",
+                        position=float(pde.y[i]), time=t)

@@ -1,0 +1,161 @@
+"""The fully linearly implicit ROS2 solver (:mod:`granhydro.couette.implicit`).
+
+References: the IMEX solver (explicit transport, a different method) with its small
+diffusion-limited steps, for the order of convergence and for the decay beyond the explicit
+step limit; the steady state of the semi-discrete rate (undamped Newton) as a fixed point;
+the finest-stable-grid refusal, which does not depend on the time stepper.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from granhydro.cli import main as cli
+from granhydro.couette import stability as S
+from granhydro.couette.drivers import time_march
+from granhydro.couette.implicit import ImplicitROS2Solver, WMatrix
+from granhydro.couette.imex import diffusion_dt
+from granhydro.couette.model import CouetteModel
+from granhydro.couette.newton import newton_steady
+from granhydro.couette.pde import CouettePDE
+
+
+def _channel(level: str = "R14", N: int = 40) -> CouetteModel:
+    lam_h = 8.0
+    from granhydro import units
+
+    lam = units.mean_free_path(units.number_density(0.01))
+    return CouetteModel(level=level, e=0.9, St=10.0, phi=0.01, H=lam_h * lam, N=N,
+                        walls="specular", limiter="central")
+
+
+def _perturbed(model: CouetteModel, amp: float = 1e-3, seed: int = 3,
+               noise: bool = True) -> np.ndarray:
+    """The undamped steady state with a smooth and (``noise``) a cell-noise perturbation of
+    P and q."""
+    from granhydro.couette.drivers import steady_state
+
+    Ud = steady_state(model, T_star=100.0).state
+    U = newton_steady(model, Ud, tolerance=1e-11, dtau0=1e8, damping=(0.0, 0.0)).state
+    y = CouettePDE(model).y
+    r = np.random.default_rng(seed)
+    U0 = U.copy()
+    for k in range(3, 9):
+        sc = np.max(np.abs(U[k])) if k >= 6 else U[k]
+        U0[k] = U[k] + amp * sc * (np.sin(2 * math.pi * y / model.H + k)
+                                   + (r.uniform(-1, 1, y.size) if noise else 0.0))
+    return U, U0
+
+
+def _march(model, U0, solver, t_end, **kw):
+    from pde import Controller
+
+    pde = CouettePDE(model)
+    state = pde.state_from_primitive(U0)
+    if solver == "implicit":
+        solv = ImplicitROS2Solver(pde, **kw)
+    else:
+        from granhydro.couette.imex import IMEXSolver
+
+        solv = IMEXSolver(pde, **kw)
+    G = model.gamma_dot
+    out = Controller(solv, t_range=(0.0, t_end / G), tracker=None).run(state, dt=1e-3)
+    return pde.primitive(out.data), solv.info
+
+
+def _scaled(a, b, ref):
+    return max(np.max(np.abs(a[k] - b[k])) / np.max(np.abs(ref[k]))
+               for k in range(ref.shape[0]) if np.max(np.abs(ref[k])) > 0)
+
+
+def test_second_order_in_time_and_the_imex_limit():
+    """R14 in a channel of 8 lambda, N = 40, smoothly perturbed steady state marched for 0.3
+    strain with constant steps of 8, 4 and 2 times IMEX's diffusion-limited step: the differences
+    to a run with a quarter of that step fall by about 4 per halving (order 2), and the
+    limit is the IMEX march's (explicit transport, a different method) to well below the
+    largest step's error."""
+    m = _channel()
+    _, U0 = _perturbed(m, noise=False)     # cell noise: stiff transients reduce the order
+    ref_imex, _ = _march(m, U0, "imex", 0.3)
+    pde = CouettePDE(m)
+    h_diff = diffusion_dt(pde.scheme.hybrid(U0), m.dy, m.e, 1.0, 1.0, m.g0)
+    fine, _ = _march(m, U0, "implicit", 0.3, fixed_dt=0.25 * h_diff)
+    errs = []
+    for f in (8.0, 4.0, 2.0):
+        U, _ = _march(m, U0, "implicit", 0.3, fixed_dt=f * h_diff)
+        errs.append(_scaled(U, fine, fine))
+    rates = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    assert min(rates) > 1.7 and max(rates) < 2.3, (errs, rates)
+    assert _scaled(fine, ref_imex, fine) < 0.05 * errs[0]
+
+
+def test_the_steady_state_of_the_rate_is_a_fixed_point():
+    """From the undamped Newton solution of the same semi-discrete rate, one strain of
+    implicit steps (the W-matrix refreshed and kept) leaves the state unchanged to the
+    Newton tolerance: k1 = W^-1 F(V*) = 0."""
+    m = _channel(N=30)
+    U, _ = _perturbed(m)
+    V, info = _march(m, U, "implicit", 1.0, cfl=0.8)
+    assert info["steps"] > 10 and info["factorisations"] >= 2
+    assert _scaled(V, U, U) < 1e-8
+
+
+def test_stable_far_beyond_the_explicit_diffusion_limit_in_the_periodic_cell():
+    """Lees-Edwards cell at dy = 0.04 lambda (the sparse-LU path): steps 40x the explicit
+    diffusion limit keep a random perturbation of the uniform R14 state decaying, as the IMEX
+    march with its own steps does, and land on the same state (to the time-stepping error)."""
+    m = S.lees_edwards_model("R14", "second", 0.9, 10.0, 0.01, "mc", 0.04, N=48)
+    U0 = S.discrete_steady_state(m)
+    r = np.random.default_rng(5)
+    U = U0.copy()
+    for k in range(3, 9):
+        sc = np.max(np.abs(U0[k])) if k >= 6 else U0[k]
+        U[k] = U0[k] + 1e-4 * sc * r.uniform(-1, 1, U0.shape[1])
+    pde = CouettePDE(m)
+    h = 40.0 * diffusion_dt(pde.scheme.hybrid(U), m.dy, m.e, 1.0, 1.0, m.g0)
+    Vi, info = _march(m, U, "implicit", 0.5, fixed_dt=h)
+    Ve, _ = _march(m, U, "imex", 0.5)
+    d0, di, de = (_scaled(X, U0, U0) for X in (U, Vi, Ve))
+    assert di < 0.9 * d0 and de < 0.9 * d0
+    assert _scaled(Vi, Ve, U0) < 0.1 * d0
+
+
+def test_w_matrix_solves_with_the_jacobian_it_was_built_from():
+    """W^-1 (W x) = x for a random x, W = I - g h J with J the banded Jacobian assembled as
+    a sparse matrix (a second assembly of the same blocks), between walls."""
+    from granhydro.couette.imex import _GAMMA
+    from granhydro.couette.newton import blocks_to_sparse, jacobian_blocks
+    from granhydro.couette.state import field_scales
+
+    m = _channel(N=20)
+    U, _ = _perturbed(m)
+    pde = CouettePDE(m)
+    V = pde.scheme.hybrid(U)
+    sc = np.maximum(field_scales(U, m.fields), 1e-300)
+    h = 0.01
+    W = WMatrix(pde.scheme, V, h, sc)
+    J = blocks_to_sparse(jacobian_blocks(pde.scheme, V, sc, order=1), False)
+    x = np.random.default_rng(1).standard_normal(V.shape)
+    b = x.ravel() - _GAMMA * h * (J @ x.ravel())
+    assert np.max(np.abs(W.solve(b.reshape(V.shape)) - x)) < 1e-9
+
+
+def test_implicit_march_of_g14_below_its_finest_stable_grid_is_refused(tmp_path, capsys):
+    """The refusal is the semi-discrete system's, whatever the time stepper."""
+    case = tmp_path / "fine.toml"
+    case.write_text('[model]\nlevel = "G14"\nSt = 10.0\n[geometry]\nH_lambda = 20.0\nN = 200\n'
+                    '[run]\nsolver = "implicit"\n')
+    assert cli(["run", str(case)]) == 2
+    assert "finer than the finest stable grid" in capsys.readouterr().err
+
+
+def test_bad_solver_parameters_are_named():
+    pde = CouettePDE(_channel(N=10))
+    with pytest.raises(ValueError, match="cfl"):
+        ImplicitROS2Solver(pde, cfl=0.0)
+    with pytest.raises(ValueError, match="refresh"):
+        ImplicitROS2Solver(pde, refresh=0)
