@@ -1,7 +1,7 @@
 """Time marching of R14 and G14 on a 0.04 lambda grid (docs/regularised.md §5).
 
     PYTHONPATH=src python docs/scripts/regularised_march.py [--strain 2.5 --chunks 5
-        --N 500 --levels G14 R14]
+        --N 500 --levels G14 R14 --solver imex|implicit --damped]
 
 The main case (cases/couette_suspension.toml) on N = 500 (dy = 0.04 lambda) with the
 central scheme.  The reference is the steady state of the *time-marching* discretisation
@@ -9,7 +9,10 @@ central scheme.  The reference is the steady state of the *time-marching* discre
 from the steady solver's damped state); a relative 1e-3 perturbation of P and q (a smooth
 mode plus cell noise) is then marched with IMEX (check_grid bypassed, so that G14 can be
 shown).  Prints the largest relative distance from the reference over P and q and the
-residual after every chunk.  (The steady solver's own state, damped at the grid scale, and
+residual after every chunk.  ``--solver implicit`` marches with the fully linearly implicit
+ROS2 (:mod:`granhydro.couette.implicit`, no diffusion step limit), so long strains are
+affordable; ``--damped`` takes the damped steady state as the reference without trying the
+undamped Newton solve.  (The steady solver's own state, damped at the grid scale, and
 the MC scheme's steady state differ from the undamped scheme's by a discretisation error of
 the size of the perturbation, so they would not show whether the march converges.)
 """
@@ -34,17 +37,20 @@ from granhydro.errors import GranhydroError
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3) -> None:
+def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3,
+          solver: str = "imex", damped: bool = False) -> None:
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
     m = dataclasses.replace(case.model, level=level, N=N, limiter="central")
     t0 = time.time()
     Ud = steady_state(m, T_star=case.T_star).state
     try:
+        if damped:
+            raise GranhydroError("not tried (--damped)")
         Us = newton_steady(m, Ud, tolerance=1e-10, dtau0=1e8, damping=(0.0, 0.0)).state
         ref = "steady state of the undamped (time-marching) scheme"
     except GranhydroError as exc:
         Us = Ud
-        ref = f"damped steady state (undamped Newton failed: {exc})"
+        ref = f"damped steady state (undamped Newton: {exc})"
     y = CouettePDE(m).y
     rng = np.random.default_rng(7)
     U0 = Us.copy()
@@ -60,15 +66,20 @@ def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3) -> 
     U = U0
     for c in range(chunks):
         try:
-            r = time_march(m, t_end=strain / chunks, U0=U, solver="imex",
+            r = time_march(m, t_end=strain / chunks, U0=U, solver=solver,
                            interval=strain / chunks, tolerance=1e-14)
         except GranhydroError as exc:
             print(f"  failed in strain chunk {c + 1}, after {time.time() - t0:.0f} s: {exc}")
             return
+        change = max(np.max(np.abs(r.state[k] - U[k])) / np.max(np.abs(U[k]))
+                     for k in range(3, 9))
         U = r.state
+        c0 = U[3:6, N // 2 - 1:N // 2 + 1].sum(axis=0) / (3 * U[0, N // 2 - 1:N // 2 + 1])
+        T_c = float(np.mean(c0)) / (m.gamma_dot * m.gamma_dot / 4.0)
         print(f"  strain {(c + 1) * strain / chunks:.2f}: distance {dist(U):.3g}, residual "
-              f"{r.residual:.3g}, {r.n_rhs} rate evaluations, {time.time() - t0:.0f} s",
-              flush=True)
+              f"{r.residual:.3g}, change over the chunk {change:.3g}, centre T* {T_c:.2f}, "
+              f"{r.n_rhs} rate evaluations, "
+              f"{time.time() - t0:.0f} s", flush=True)
 
 
 def main() -> None:
@@ -78,9 +89,11 @@ def main() -> None:
     ap.add_argument("--chunks", type=int, default=5)
     ap.add_argument("--N", type=int, default=500)
     ap.add_argument("--levels", nargs="+", default=["G14", "R14"])
+    ap.add_argument("--solver", choices=("imex", "implicit"), default="imex")
+    ap.add_argument("--damped", action="store_true")
     a = ap.parse_args()
     for level in a.levels:
-        march(level, a.N, a.strain, a.chunks)
+        march(level, a.N, a.strain, a.chunks, solver=a.solver, damped=a.damped)
 
 
 if __name__ == "__main__":
