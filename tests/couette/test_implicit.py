@@ -159,3 +159,23 @@ def test_bad_solver_parameters_are_named():
         ImplicitROS2Solver(pde, cfl=0.0)
     with pytest.raises(ValueError, match="refresh"):
         ImplicitROS2Solver(pde, refresh=0)
+
+
+def test_a_fast_transient_refactors_w_and_keeps_the_imex_accuracy():
+    """G10's start-up from the uniform state (main case, N = 40, 5 strains, 18 steps at CFL
+    0.4): the state moves by more than STATE_CHANGE per step, so W is refactored every step,
+    and the error against an IMEX march at CFL 0.0125 is no larger than IMEX's own at CFL 0.4
+    (a W kept for 10 steps regardless of the state gave 17 % here)."""
+    from granhydro.case import load_case
+    from granhydro.couette.drivers import initial_primitive
+    from pathlib import Path
+
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
+    m = dataclasses.replace(case.model, level="G10", N=40)
+    U0 = initial_primitive(m, case.T_star)
+    ref, _ = _march(m, U0, "imex", 5.0, cfl=0.0125)
+    ex, _ = _march(m, U0, "imex", 5.0, cfl=0.4)
+    im, info = _march(m, U0, "implicit", 5.0, cfl=0.4)
+    assert info["factorisations"] == info["steps"]
+    keep = [k for k in range(ref.shape[0]) if k != 2]     # u_y: no scale of its own
+    assert _scaled(im[keep], ref[keep], ref[keep]) <= _scaled(ex[keep], ref[keep], ref[keep])

@@ -14,7 +14,8 @@ Hundsdorfer 1999),
 with ``J`` the block-banded finite-difference Jacobian of the *whole* semi-discrete rate
 (transport, regularised diffusion, local sources, Enskog terms;
 :func:`granhydro.couette.newton.jacobian_blocks`, the steady solver's), factored once by the
-banded LU of :mod:`granhydro.couette.newton` and kept for several steps.  A W-method is of
+banded LU of :mod:`granhydro.couette.newton` and kept while the state and the step change
+little (:data:`STATE_CHANGE`, :data:`STEP_CHANGE`, at most :data:`REFRESH_STEPS` steps).  A W-method is of
 second order for any ``J``, so a kept factorisation costs accuracy only through the error
 constant, not the order; with the exact ``J`` the method is L-stable, so the diffusion no
 longer limits the step: ``h = cfl dy / max speed`` alone (a Courant number above 1 is stable
@@ -38,10 +39,15 @@ from .imex import ENSKOG_SPEED_BOUND, _GAMMA, cfl_dt
 from .newton import band_solve, factor_bordered, jacobian_blocks
 from .state import check_validity, field_scales
 
-#: refactor the W-matrix after this many steps, or when the step changed by more than
-#: :data:`STEP_CHANGE` relative to the factored one
-REFRESH_STEPS = 10
+#: refactor the W-matrix after this many steps, when the step changed by more than
+#: :data:`STEP_CHANGE` relative to the factored one, or when the state moved by more than
+#: :data:`STATE_CHANGE` of a field's scale since the factorisation.  Measured on G10's
+#: start-up (main case, N = 40, 5 strains at CFL 0.4, error against an IMEX march at CFL
+#: 0.0125): W of every step 0.9 %, kept 3 steps 1.5 %, kept 10 steps regardless of the
+#: state 17 %; a near-steady march keeps it for its whole length
+REFRESH_STEPS = 20
 STEP_CHANGE = 0.2
+STATE_CHANGE = 0.01
 
 
 class WMatrix:
@@ -50,6 +56,8 @@ class WMatrix:
 
     def __init__(self, scheme, V: np.ndarray, h: float, scale: np.ndarray):
         self.h = h
+        self.V = V.copy()
+        self.scale = scale
         Jb = jacobian_blocks(scheme, V, scale, order=1)
         N, nd, nf, _ = Jb.shape
         self.shape = (nf, N)
@@ -70,6 +78,10 @@ class WMatrix:
         if not ok:
             raise ValidityError("the implicit step's matrix I - g h J is singular "
                                 f"(h = {h:.3g}); try a smaller run.cfl")
+
+    def moved(self, V: np.ndarray) -> float:
+        """Largest change of a field since the factorisation, in units of its scale."""
+        return float(np.max(np.abs(V - self.V) / self.scale[:, None]))
 
     def solve(self, R: np.ndarray) -> np.ndarray:
         """``W^-1 R`` for ``R`` of shape (nf, N)."""
@@ -122,8 +134,8 @@ class ImplicitROS2Solver(SolverBase):
     cfl : float
         Courant number of the step (``h = cfl dy / max speed``), > 0.
     refresh : int
-        Steps between refactorisations of ``W`` (also refactored when the step changed by more
-        than :data:`STEP_CHANGE`), >= 1.
+        Most steps between refactorisations of ``W`` (also refactored when the step changed
+        by more than :data:`STEP_CHANGE` or the state by more than :data:`STATE_CHANGE`), >= 1.
     fixed_dt : float, optional
         A constant step (reduced time) instead of the CFL step (convergence studies).
     """
@@ -159,7 +171,7 @@ class ImplicitROS2Solver(SolverBase):
                 h = min(h, t_end - t)
                 W = held.get("W")
                 if (W is None or held["age"] >= self.refresh
-                        or abs(h - W.h) > STEP_CHANGE * W.h):
+                        or abs(h - W.h) > STEP_CHANGE * W.h or W.moved(V) > STATE_CHANGE):
                     W = WMatrix(scheme, V, h, np.maximum(field_scales(pde.primitive(V), m.fields),
                                                           1e-300))
                     held.update(W=W, age=0)
