@@ -179,3 +179,47 @@ def test_a_fast_transient_refactors_w_and_keeps_the_imex_accuracy():
     assert info["factorisations"] == info["steps"]
     keep = [k for k in range(ref.shape[0]) if k != 2]     # u_y: no scale of its own
     assert _scaled(im[keep], ref[keep], ref[keep]) <= _scaled(ex[keep], ref[keep], ref[keep])
+
+
+def test_a_step_that_overshoots_a_hot_wall_start_is_halved_and_agrees_with_imex():
+    """Dry R14 between Maxwell walls at T_w* = 1000 started at T* = 100 (N = 40): the first
+    CFL-0.4 step of the linearised method overshoots to T <= 0 in the wall cell; halved, the
+    march goes on, and after 5 strains it converges to the IMEX march (diffusion-limited
+    steps) as its own step shrinks."""
+    from pathlib import Path
+
+    from granhydro.case import load_case
+    from granhydro.couette.drivers import initial_primitive
+
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
+    m = dataclasses.replace(case.model, level="R14", N=40, walls="maxwell", chi=1.0,
+                            T_w_star=1000.0, St=math.inf)
+    U0 = initial_primitive(m, case.T_star)
+    ex, _ = _march(m, U0, "imex", 5.0)
+    im, info = _march(m, U0, "implicit", 5.0, cfl=0.4)
+    assert info["rejected"] >= 1
+    im1, _ = _march(m, U0, "implicit", 5.0, cfl=0.1)
+    keep = [k for k in range(ex.shape[0]) if k != 2]
+    e4, e1 = (_scaled(x[keep], ex[keep], ex[keep]) for x in (im, im1))
+    # measured 3.8 % and 0.67 % (the IMEX reference itself moves by 0.19 % from CFL 0.4 to 0.05)
+    assert e1 < 0.01 and e1 < e4 / 3.0
+
+
+def test_a_state_that_leaves_validity_is_reported_where_and_when(tmp_path, capsys):
+    """cases/couette_grad_failure.toml (G13 driven out of Grad's validity) with the implicit
+    solver: halving the step does not save it, and the run stops with a validity error naming
+    position and time, within the stored interval in which the IMEX run finds it (t = 0.3)."""
+    import re
+    from pathlib import Path
+
+    from granhydro.results import load_run
+
+    case = Path(__file__).resolve().parents[2] / "cases" / "couette_grad_failure.toml"
+    out = tmp_path / "fail.h5"
+    assert cli(["run", str(case), "--out", str(out), "--solver", "implicit"]) == 2
+    err = capsys.readouterr().err
+    hit = re.search(r"(T <= 0|rho <= 0|not finite|not positive definite).* at y = [-\d.]+, "
+                    r"t = ([\d.]+)", err)
+    assert hit, err
+    assert 0.25 < float(hit.group(2)) <= 0.3
+    assert load_run(out).attrs["status"] == "failed"

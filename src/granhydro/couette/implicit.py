@@ -48,6 +48,9 @@ from .state import check_validity, field_scales
 REFRESH_STEPS = 20
 STEP_CHANGE = 0.2
 STATE_CHANGE = 0.01
+#: a step that leaves validity is halved down to this fraction of the CFL step; below it the
+#: state's loss of validity is reported
+MIN_STEP_FRACTION = 1e-3
 
 
 class WMatrix:
@@ -97,7 +100,7 @@ def implicit_step(scheme, V: np.ndarray, h: float, W: WMatrix) -> tuple[np.ndarr
     """One ROS2-W step of ``V`` (hybrid data) by ``h`` with the factored ``W``.
 
     Returns ``(V_new, status)``: status 0, or 1 (2) if the rate at ``V`` (at the stage state)
-    is not finite, 3 if the new state is not."""
+    is not finite, 3 if the new state is not (4, set by the stepper: it left validity)."""
     F = scheme.rate_data(V)
     if not np.all(np.isfinite(F)):
         return V, 1
@@ -158,7 +161,7 @@ class ImplicitROS2Solver(SolverBase):
         scheme = pde.scheme
         info = self.info
         info.update(dt_adaptive=self.fixed_dt is None, steps=0, stochastic=False,
-                    dt=float("nan"))
+                    dt=float("nan"), rejected=0)
         G = m.gamma_dot
         held: dict = {}
 
@@ -166,9 +169,9 @@ class ImplicitROS2Solver(SolverBase):
             V = st.data
             t = t_start
             while t < t_end - 1e-12 * max(1.0, abs(t_end)):
-                h = self.fixed_dt if self.fixed_dt is not None else step_size(scheme, V,
-                                                                               self.cfl)
-                h = min(h, t_end - t)
+                h0 = self.fixed_dt if self.fixed_dt is not None else step_size(scheme, V,
+                                                                                self.cfl)
+                h = min(h0, held.get("cap", math.inf), t_end - t)
                 W = held.get("W")
                 if (W is None or held["age"] >= self.refresh
                         or abs(h - W.h) > STEP_CHANGE * W.h or W.moved(V) > STATE_CHANGE):
@@ -178,8 +181,22 @@ class ImplicitROS2Solver(SolverBase):
                     info["factorisations"] += 1
                 Vn, status = implicit_step(scheme, V, h, W)
                 held["age"] += 1
+                if status == 0 and not _valid(pde, m, Vn):
+                    status = 4
                 if status:
-                    _raise_invalid(pde, m, Vn, t * G, status)
+                    # a linearised step too long for a fast transient (e.g. a hot wall
+                    # switched on) can overshoot where the exact flow does not: halve it and
+                    # refactor; a state that leaves validity at a step MIN_STEP_FRACTION of
+                    # the CFL one is the model's, and is reported where and when
+                    if h <= MIN_STEP_FRACTION * h0 or self.fixed_dt is not None:
+                        _raise_invalid(pde, m, Vn, t * G, status)
+                    held.update(cap=0.5 * h, W=None)
+                    info["rejected"] += 1
+                    continue
+                if "cap" in held:   # grow back to the CFL step after a rejection
+                    held["cap"] = 2.0 * held["cap"]
+                    if held["cap"] >= h0:
+                        del held["cap"]
                 V[...] = Vn
                 t += h
                 info["steps"] += 1
@@ -187,6 +204,16 @@ class ImplicitROS2Solver(SolverBase):
             return t
 
         return stepper
+
+
+def _valid(pde, m, V: np.ndarray) -> bool:
+    """Whether the hybrid state ``V`` is inside the model's validity (finite, rho > 0, T > 0,
+    P positive definite, ...: :func:`granhydro.couette.state.check_validity`)."""
+    try:
+        check_validity(pde.primitive(V), m.fields, pde.y, None)
+    except ValidityError:
+        return False
+    return True
 
 
 def _raise_invalid(pde, m, W: np.ndarray, t: float, status: int) -> None:
