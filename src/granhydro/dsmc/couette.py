@@ -510,6 +510,483 @@ def _progress(total: int, enabled: bool, desc: str):
     return tqdm(total=total, desc=desc, unit="step")
 
 
+class CouetteDSMCRun:
+    """A Couette DSMC run that advances in steps: the state behind :func:`run_couette`.
+
+    ``CouetteDSMCRun(...)`` takes the arguments of :func:`run_couette`, validates them, sets
+    up the particles and runs the transient.  :meth:`advance_to` then appends sub-blocks of
+    averaging, :meth:`errors` gives the target errors of the current state
+    (:func:`centre_errors`), :meth:`record_chunk` appends them to the chunk history, and
+    :meth:`result` is the :class:`CouetteDSMCResult` of the averaging so far (the run can go
+    on).  :func:`run_couette` is ``advance_to(n_first)``, then with ``target_error`` chunks
+    until the target, and ``result()``; :func:`run_replicas` advances ``k`` of them in lock
+    step in worker processes.
+
+    Attributes
+    ----------
+    n_first : int
+        Averaging steps of the first chunk (``t_average`` rounded up to whole sub-blocks).
+    n_cap : int or None
+        Cap of the averaging steps (``t_average_max``; only with ``target_error``).
+    n_av : int
+        Averaging steps done so far.
+    chunks : list of dict
+        The chunks recorded by :meth:`record_chunk` (``t_average``, ``standard_error``,
+        ``n_blocks``, ``errors``, ``worst``).
+    """
+
+    def __init__(self, e: float, St: float, phi: float, H: float, n_cells: int, *,
+                 walls: str = "specular", chi: float = 1.0, T_w_star: float = 1.0,
+                 wall_speed: float | None = None, initial_slope: float | None = None,
+                 T0_star: float = 100.0, n_particles: int = 20000, dt: float = 0.02,
+                 t_transient: float | None = None, t_average: float = 1000.0, seed: int = 0,
+                 enskog: bool | str = False, enskog_u_time: float = 20.0,
+                 esmc_cell: float = 0.25, esmc_walls: str = "exclude",
+                 g0: float | str = 1.0, on_unsteady: str = "raise", progress: bool = False,
+                 initial_profile: InitialProfile | dict | None = None,
+                 target_error: float | None = None, t_average_max: float | None = None,
+                 min_blocks: int = MIN_BLOCKS, target_on: tuple[str, ...] = ("T_star",)
+                 ) -> None:
+        """Validate the arguments (those of :func:`run_couette`), set up and run the transient."""
+        e = check_range("e", e, 0.0, 1.0, hi_open=False)
+        St = check_range("St", St, 0.0, None)
+        phi = check_range("phi", phi, 0.0, 0.5)
+        H = check_range("H", H, 0.0, None)
+        if walls not in _BC_CODES:
+            raise ParameterError(f"walls must be one of {tuple(_BC_CODES)}, got {walls!r}")
+        chi = check_range("chi", chi, 0.0, 1.0, hi_open=False)
+        T_w_star = check_range("T_w_star", T_w_star, 0.0, None)
+        T0_star = check_range("T0_star", T0_star, 0.0, None)
+        dt = check_range("dt", dt, 0.0, None)
+        if initial_profile is not None:
+            initial_profile = _as_profile(initial_profile)
+        if t_transient is None:
+            t_transient = (UNIFORM_TRANSIENT if initial_profile is None else
+                           warm_transient(initial_profile, phi, H))
+        t_transient = check_range("t_transient", t_transient, 0.0, None, lo_open=False)
+        t_average = check_range("t_average", t_average, 0.0, None)
+        if isinstance(n_cells, bool) or int(n_cells) != n_cells or n_cells < 1:
+            raise ParameterError(f"n_cells = {n_cells!r} must be an integer >= 1")
+        n_cells = int(n_cells)
+        if isinstance(n_particles, bool) or int(n_particles) != n_particles or \
+                n_particles < MIN_PARTICLES:
+            raise ParameterError(f"n_particles = {n_particles!r} must be an integer >= {MIN_PARTICLES}")
+        N = int(n_particles)
+        if t_average < 20 * dt:
+            raise ParameterError(f"t_average = {t_average:g} must be at least 20 dt = {20 * dt:g}")
+        if target_error is not None:
+            target_error = check_range("target_error", target_error, 0.0, 1.0)
+            t_average_max = (T_AVERAGE_MAX_FACTOR * t_average if t_average_max is None else
+                             check_range("t_average_max", t_average_max, t_average, None,
+                                         lo_open=False))
+            if isinstance(min_blocks, bool) or int(min_blocks) != min_blocks or min_blocks < 2:
+                raise ParameterError(f"min_blocks = {min_blocks!r} must be an integer >= 2")
+            min_blocks = int(min_blocks)
+        elif t_average_max is not None:
+            raise ParameterError("t_average_max caps the incremental averaging: it needs "
+                                 "target_error")
+        if isinstance(target_on, str):
+            target_on = (target_on,)
+        target_on = tuple(target_on)
+        if not target_on or any(q not in TARGET_QUANTITIES for q in target_on):
+            raise ParameterError(f"target_on must be a non-empty selection of {TARGET_QUANTITIES}, "
+                                 f"got {target_on!r}")
+        if "slip" in target_on and walls == "periodic":
+            raise ParameterError("target_on = 'slip' needs walls (not the periodic Lees-Edwards "
+                                 "cell)")
+        if on_unsteady not in ("raise", "return"):
+            raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
+        if isinstance(enskog, (bool, np.bool_)):
+            enskog = bool(enskog)
+            mode = int(enskog)
+        elif isinstance(enskog, str) and enskog in ENSKOG_MODES:
+            mode = ENSKOG_MODES[enskog]
+            enskog = True if enskog == "shift" else enskog
+        else:
+            raise ParameterError(f"enskog must be one of False, True, 'shift' (= True) or 'esmc', "
+                                 f"got {enskog!r}")
+        esmc_cell = check_range("esmc_cell", esmc_cell, 0.0, 1.0, hi_open=False)
+        if esmc_walls not in ("exclude", "mirror"):
+            raise ParameterError(f"esmc_walls must be 'exclude' or 'mirror', got {esmc_walls!r}")
+        if esmc_walls == "mirror" and (mode != 2 or walls != "specular"):
+            raise ParameterError("esmc_walls = 'mirror' needs enskog = 'esmc' and specular walls, "
+                                 f"got enskog = {enskog!r}, walls = {walls!r}")
+        local_g0 = isinstance(g0, str)
+        if local_g0:
+            if g0 != "local":
+                raise ParameterError(f"g0 must be a number in (0, inf) or 'local', got {g0!r}")
+        else:
+            if isinstance(g0, (bool, np.bool_)):
+                raise ParameterError(f"g0 must be a number in (0, inf) or 'local', got {g0!r}")
+            g0 = check_range("g0", g0, 0.0, math.inf)
+        if (local_g0 or g0 != 1.0) and mode != 2:
+            raise ParameterError(f"g0 = {g0!r} needs enskog = 'esmc' (the Boltzmann DSMC and the "
+                                 f"Enskog shift are dilute, g0 = 1); got enskog = {enskog!r}")
+        enskog_u_time = check_range("enskog_u_time", enskog_u_time, 0.0, None)
+        if (mode == 1 or local_g0) and enskog_u_time < dt:
+            raise ParameterError(f"enskog_u_time = {enskog_u_time:g} must be at least dt = {dt:g}")
+
+        uw = 0.5 * _GAMMA * H if wall_speed is None else float(wall_speed)
+        slope = _GAMMA if initial_slope is None else float(initial_slope)
+        inv_tau = 0.0 if math.isinf(St) else _GAMMA / St
+        kind = _BC_CODES[walls]
+        u2 = units.shear_unit(_GAMMA)
+        Tw = T_w_star * u2
+        n = units.number_density(phi)
+        dy = H / n_cells
+        yc = -0.5 * H + (np.arange(n_cells) + 0.5) * dy
+        pair_factor = n * n_cells / N     # F_N / V_cell
+        n_ref = n * n_cells / N           # density of one particle per cell
+
+        rng = np.random.default_rng(seed)
+        if initial_profile is None:
+            # stratified uniform positions (mean y ~ H N^-3/2) and a zero-mean Maxwellian
+            # about u = slope * y: an initial mean c_y would be conserved forever in the
+            # Lees–Edwards cell and wind the particles through the shifted boundary
+            # (spurious x-momentum)
+            y = -0.5 * H + H * (np.arange(N) + rng.random(N)) / N
+            v = rng.standard_normal((N, 3)) * math.sqrt(T0_star * u2)
+            v -= v.mean(axis=0)
+            v[:, 0] += slope * y
+            u_start = slope * yc
+        else:
+            y, v = sample_profile(initial_profile, H, N, rng)
+            u_start = np.interp(yc, initial_profile.y, initial_profile.u_x)
+        self._p0 = v.sum(axis=0) / N
+        h = dt / _GAMMA
+        n_tr = int(round(t_transient / dt))
+        n_av = int(round(t_average / dt))
+        n_sub = min(_MAX_SUB, n_av)
+        L = -(-n_av // n_sub)          # steps per sub-block (n_av rounded up to n_sub * L)
+        self.n_first = n_sub * L
+        self.n_cap = (int(math.ceil(t_average_max / dt - 1e-9)) if target_error is not None
+                      else None)
+        self._series = np.empty((n_tr + self.n_first, 3))
+        self._counts = np.zeros(4, dtype=np.int64)
+        self._args = (h, H, n_cells, _GAMMA, inv_tau, pair_factor, e, kind, -uw, uw, Tw, chi,
+                      rng)
+        # Enskog shift: running average of the cell-mean c_x (start: the initial profile)
+        prof_A = np.zeros((n_cells, 2))
+        prof_A[:, 0] = N / n_cells
+        prof_A[:, 1] = prof_A[:, 0] * u_start
+        self._prof_U = u_start.copy()
+        lam = min(1.0, dt / enskog_u_time)
+        # the kernel's collisional-stress accumulator of the transient (and of every step
+        # without enskog)
+        self._pc_tr = np.zeros((1, N_COLL))
+        self._ens = (mode, _SIGMA, lam, prof_A, self._prof_U)
+        n_fine = int(math.ceil(H / (esmc_cell * _SIGMA) - 1e-9)) if mode == 2 else 1
+        mirror = esmc_walls == "mirror"
+        # ESMC pair correlation: a constant factor, or the local one from running-average
+        # counts of the collision cells (started from the initial positions)
+        esmc_dens = None
+        if local_g0:
+            esmc_dens = np.bincount(np.clip(((y + 0.5 * H) / (H / n_fine)).astype(np.int64),
+                                            0, n_fine - 1), minlength=n_fine).astype(float)
+        self._esmc_dens = esmc_dens
+        self._tail = (n_fine, None, mirror, 1.0 if local_g0 else g0, esmc_dens)
+        # the settings result() reports
+        self._s = dict(e=e, St=St, phi=phi, H=H, n_cells=n_cells, walls=walls, chi=chi,
+                       T_w_star=T_w_star, uw=uw, slope=slope, T0_star=T0_star, N=N, dt=dt,
+                       t_transient=t_transient, t_average=t_average, seed=seed, enskog=enskog,
+                       mode=mode, enskog_u_time=enskog_u_time, esmc_cell=esmc_cell,
+                       esmc_walls=esmc_walls, mirror=mirror, g0=g0, local_g0=local_g0,
+                       on_unsteady=on_unsteady, initial_profile=initial_profile,
+                       target_error=target_error, t_average_max=t_average_max,
+                       min_blocks=min_blocks, target_on=target_on, n=n, dy=dy, u2=u2,
+                       n_ref=n_ref, h=h)
+        self._y, self._v, self._yc = y, v, yc
+        self.dt, self.target_error, self.min_blocks = dt, target_error, min_blocks
+        self.target_on = target_on
+        self._n_tr, self._L = n_tr, L
+        self._subs: list[np.ndarray] = []
+        self._walls: list[np.ndarray] = []
+        self._pcs: list[np.ndarray] = []
+        self._wall_acc = np.zeros((2, N_WALL))
+        self.chunks: list[dict] = []
+        self._tau_last = math.nan
+        self._bar = _progress(n_tr + self.n_first, progress,
+                              f"DSMC Couette e={e:g} St={St:g} {walls}")
+        self._t0 = time.perf_counter()
+        done = 0
+        dummy = np.zeros((n_cells, N_ACC))
+        wall_tr = np.zeros((2, N_WALL))   # transient wall counters (not reported)
+        while done < n_tr:
+            m = min(2000, n_tr - done)
+            run_steps(y, v, m, *self._args, wall_tr, dummy, False,
+                      self._series[done:done + m], self._counts, *self._ens, self._pc_tr,
+                      *self._tail)
+            done += m
+            if self._bar is not None:
+                self._bar.update(m)
+        self._done = done
+        self._counts_tr = self._counts.copy()
+
+    @property
+    def n_av(self) -> int:
+        """Averaging steps done so far."""
+        return self._done - self._n_tr
+
+    def advance_to(self, n_steps: int) -> None:
+        """Average until at least ``n_steps`` averaging steps are done, in whole sub-blocks.
+
+        Sub-blocks keep their length ``L``; before a sub-block is added to ``2 _MAX_SUB``
+        of them, pairs are merged (``L`` doubles), so the blocking of any schedule is that
+        of a single run of the final length.  Runs of equal ``t_average`` and ``dt`` driven
+        to the same ``n_steps`` therefore end at the same averaging time.
+        """
+        enskog = bool(self._s["enskog"])
+        n_cells = self._s["n_cells"]
+        n_tr = self._n_tr
+        while self._done - n_tr < n_steps:
+            if len(self._subs) >= 2 * _MAX_SUB:       # merge pairs: L doubles
+                self._subs = [a + b for a, b in zip(self._subs[::2], self._subs[1::2])]
+                self._walls = [a + b for a, b in zip(self._walls[::2], self._walls[1::2])]
+                if enskog:
+                    self._pcs = [a + b for a, b in zip(self._pcs[::2], self._pcs[1::2])]
+                self._L *= 2
+            L, done = self._L, self._done
+            if self._series.shape[0] < done + L:
+                self._series = np.concatenate([self._series, np.empty(
+                    (max(L, n_steps + n_tr - done, self._series.shape[0] // 2), 3))])
+            sb = np.zeros((n_cells, N_ACC))
+            wa = np.zeros((2, N_WALL))
+            pb = np.zeros((n_cells, N_COLL)) if enskog else self._pc_tr
+            run_steps(self._y, self._v, L, *self._args, wa, sb, True,
+                      self._series[done:done + L], self._counts, *self._ens, pb, *self._tail)
+            self._subs.append(sb)
+            self._walls.append(wa)
+            if enskog:
+                self._pcs.append(pb)
+            self._wall_acc += wa
+            self._done = done + L
+            if self._bar is not None:
+                self._bar.update(L)
+
+    def errors(self) -> tuple[dict[str, float], int, float]:
+        """:func:`centre_errors` of ``target_on`` for the averaging so far (errors, blocks,
+        autocorrelation time in steps)."""
+        if not self._subs:
+            raise ParameterError("no averaging yet: call advance_to first")
+        return centre_errors(np.array(self._subs), self._L,
+                             self._series[self._n_tr:self._done], self._yc, self._s["n_ref"],
+                             self.target_on, self._s["uw"])
+
+    def record_chunk(self) -> dict:
+        """Evaluate :meth:`errors` and append the chunk (``t_average``, ``standard_error``
+        and ``worst``: the largest error and its quantity, ``n_blocks``, ``errors``) to
+        :attr:`chunks`; returns it."""
+        errs, nb, tau = self.errors()
+        worst = max(errs, key=errs.get)
+        ch = dict(t_average=self.n_av * self.dt, standard_error=errs[worst], n_blocks=nb,
+                  errors=errs, worst=worst)
+        self.chunks.append(ch)
+        self._tau_last = tau
+        return ch
+
+    def chunk_met(self, chunk: dict) -> bool:
+        """Whether ``chunk`` meets ``target_error`` with ``min_blocks`` blocks."""
+        return bool(chunk["standard_error"] <= self.target_error
+                    and chunk["n_blocks"] >= self.min_blocks)
+
+    def next_goal(self, chunk: dict) -> int:
+        """Averaging steps of the next chunk after the last recorded ``chunk``: the
+        ``t^-1/2`` law (:func:`_next_goal`), at most :attr:`n_cap`."""
+        return _next_goal(self.n_av, self.dt, chunk["standard_error"], self.target_error,
+                          self._tau_last * self.dt, self.min_blocks, self.n_cap)
+
+    def close(self) -> None:
+        """Close the progress bar (the run may still be advanced and evaluated)."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def result(self) -> CouetteDSMCResult:
+        """The statistics of the averaging so far (the run is not ended: it may be advanced
+        further and evaluated again).
+
+        With ``target_error`` the chunk history is ``diagnostics["chunks"]`` and
+        ``diagnostics["target_met"]`` says whether its last chunk met the target.
+
+        Raises
+        ------
+        NoSteadyStateError
+            The channel temperature trends in the averaging window and
+            ``on_unsteady="raise"``.
+        """
+        if not self._subs:
+            raise ParameterError("no averaging yet: call advance_to first")
+        wall_time = time.perf_counter() - self._t0
+        s = self._s
+        n_cells, dt, h, n_ref, u2, n = s["n_cells"], self.dt, s["h"], s["n_ref"], s["u2"], s["n"]
+        enskog, mode, N, L, n_tr = s["enskog"], s["mode"], s["N"], self._L, self._n_tr
+        yc, counts = self._yc, self._counts
+        sub, wall_sub = np.array(self._subs), np.array(self._walls)
+        pc_sub = np.array(self._pcs) if enskog else None
+        n_sub = sub.shape[0]
+        n_av = self.n_av
+        if n_sub * L != n_av:
+            raise AssertionError("sub-block bookkeeping")   # pragma: no cover
+        series = self._series[:self._done]
+        av = series[n_tr:]
+        tau = max(integrated_autocorrelation_time(av[:, 0]),
+                  integrated_autocorrelation_time(av[:, 1]))
+        nb = choose_n_blocks(n_sub, tau / L)
+        X = sub.reshape(n_sub, -1) / L            # per-sample sums, sub-block means
+        if enskog:
+            # virial sums per step / step length -> collisional stress F_N/V sum(...)/t
+            X = np.concatenate([X, pc_sub.reshape(n_sub, -1) * (n_ref / (L * h))], axis=1)
+        bm = block_means(X, nb)
+        nf = len(FIELDS)
+        n_s = n_cells * N_ACC
+        i_wT = nf * n_cells + n_cells
+
+        def obs(mean: np.ndarray) -> np.ndarray:
+            S = mean[:n_s].reshape(n_cells, N_ACC)
+            F = fields_from_sums(S, yc, n_ref)
+            T = (F[3] + F[4] + F[5]) / (3.0 * F[0])
+            wT = (S[:, 0] * T).sum() / S[:, 0].sum()   # mass-weighted channel temperature
+            if not enskog:
+                return np.concatenate([F.ravel(), T, [wT]])
+            Pc = mean[n_s:].reshape(n_cells, N_COLL).T            # (6, n_cells)
+            tot = F[[3, 4, 5, 6]] + Pc[[0, 1, 2, 3]]
+            return np.concatenate([F.ravel(), T, [wT], Pc.ravel(), tot.ravel()])
+
+        val, err = jackknife(bm, obs)
+        F = val[: nf * n_cells].reshape(nf, n_cells)
+        Fe = err[: nf * n_cells].reshape(nf, n_cells)
+        Tv = val[nf * n_cells: nf * n_cells + n_cells]
+        Te = err[nf * n_cells: nf * n_cells + n_cells]
+        blocks = np.array([obs(b)[: nf * n_cells].reshape(nf, n_cells) for b in bm])
+        per = n_sub // nb
+        # centre time of each block (block_means drops the remainder at the start)
+        block_t = (n_tr + (n_sub - per * nb) * L + (np.arange(nb) + 0.5) * per * L) * dt
+        z, change = trend_t(av[:, 0], max(4, min(10, nb)), return_change=True)
+        steady = not (abs(z) >= 5.0 and abs(change) > 0.01)
+        if steady and nb < 8:
+            warnings.warn(f"DSMC Couette: only {nb} blocks of >= 5 autocorrelation times "
+                          f"({tau * dt:.3g}/gamma_dot) in t_average = {s['t_average']:g}; "
+                          "errors are unreliable, increase t_average", RuntimeWarning,
+                          stacklevel=3)
+
+        # ---- walls --------------------------------------------------------------------
+        H = s["H"]
+        t_int = n_av * h                          # internal averaging time
+        flux = n * H / N / t_int                  # (F_N / A) / t
+        wb = block_means(wall_sub.reshape(n_sub, -1), nb).reshape(nb, 2, N_WALL) * (n_sub / t_int)
+        wall: dict[str, dict[str, float]] = {}
+        for side, name, sgn in ((0, "lower", 1.0), (1, "upper", -1.0)):
+            a = self._wall_acc[side]
+            # rate per area and its block error (momentum given to the gas)
+            rate_b = wb[:, side, :] * (n * H / N)
+
+            def _m(j):
+                return float(rate_b[:, j].mean()), float(rate_b[:, j].std(ddof=1) / math.sqrt(nb))
+            fx, fx_e = _m(1)
+            fy, fy_e = _m(2)
+            q, q_e = _m(3)
+            ne = a[4]
+            wall[name] = dict(
+                hits=float(a[0]), x_momentum_exchanged=float(a[1]),
+                shear_stress=sgn * fx, shear_stress_err=fx_e,
+                normal_stress=sgn * fy, normal_stress_err=fy_e,
+                heat_to_gas=q, heat_to_gas_err=q_e, emitted=float(ne),
+                emitted_mean_slip=float(a[5] / ne) if ne else math.nan,
+                emitted_mean_slip_err=float(math.sqrt(max(a[6] / ne - (a[5] / ne) ** 2, 0.0)
+                                                      / ne)) if ne else math.nan,
+                emitted_Tx=float(a[6] / ne) if ne else math.nan,
+                emitted_cy2=float(a[7] / ne) if ne else math.nan,
+                hit_rate=float(a[0]) * flux)
+        nc_av = int(counts[0] - self._counts_tr[0])
+        mass = float((F[0] * s["dy"]).sum())
+        params = dict(e=s["e"], St=s["St"], phi=s["phi"], H=H, N=n_cells, walls=s["walls"],
+                      chi=s["chi"], T_w_star=s["T_w_star"], wall_speed=s["uw"],
+                      initial_slope=s["slope"], T0_star=s["T0_star"], n_particles=N, dt=dt,
+                      t_transient=s["t_transient"], t_average=n_av * dt, seed=s["seed"],
+                      enskog=enskog)
+        if s["initial_profile"] is not None:
+            params["start"] = "profile"
+        if self.target_error is not None:
+            params["target_error"] = self.target_error
+            if self.target_on != ("T_star",):
+                params["target_on"] = list(self.target_on)
+            params["t_average_max"] = s["t_average_max"]
+        local_g0, g0 = s["local_g0"], s["g0"]
+        if mode == 1:
+            params["enskog_u_time"] = s["enskog_u_time"]
+        if mode == 2:
+            params["esmc_cell"] = s["esmc_cell"]
+            if s["mirror"]:
+                params["esmc_walls"] = s["esmc_walls"]
+            if local_g0 or g0 != 1.0:
+                params["g0"] = g0
+            if local_g0:
+                params["enskog_u_time"] = s["enskog_u_time"]
+        v = self._v
+        diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
+                    tau_int=float(tau * dt), n_collisions=int(counts[0]),
+                    collisions_per_second=float(counts[0]) / max(wall_time, 1e-12),
+                    collision_rate_per_particle=2.0 * nc_av / (N * n_av * dt),
+                    acceptance=float(counts[0]) / max(1, int(counts[1])), wall_time=wall_time,
+                    particles_outside=int(counts[2]), n_particles_final=int(self._y.size),
+                    mean_T_star=float(val[i_wT] / u2), mean_T_star_err=float(err[i_wT] / u2),
+                    mass_per_area=mass, mass_per_area_exact=n * H,
+                    mean_velocity_initial=self._p0.tolist(),
+                    mean_velocity_final=(v.sum(axis=0) / N).tolist())
+        if mode == 2:
+            n_fine = self._tail[0]
+            diag["esmc_cells"] = n_fine
+            diag["esmc_bound_violations"] = int(counts[3])
+            if local_g0:
+                # the local g0 of the collision cells now (running averages), and its
+                # sampling-cell profile: the overlap-weighted mean of the collision cells
+                gl = np.array([g0_carnahan_starling(min(x, PHI_LOCAL_MAX)) for x in
+                               (math.pi / 6.0) * (n * n_fine / N) * self._esmc_dens])
+                diag["esmc_g0_min"] = float(gl.min())
+                diag["esmc_g0_max"] = float(gl.max())
+                ef = np.linspace(-0.5 * H, 0.5 * H, n_fine + 1)
+                ec = np.linspace(-0.5 * H, 0.5 * H, n_cells + 1)
+                ov = np.clip(np.minimum(ec[1:, None], ef[None, 1:])
+                             - np.maximum(ec[:-1, None], ef[None, :-1]), 0.0, None)
+                diag["esmc_g0_profile"] = (ov @ gl / ov.sum(axis=1)).tolist()
+        if self.target_error is not None:
+            diag["chunks"] = [dict(c) for c in self.chunks]
+            diag["target_met"] = bool(self.chunks) and self.chunk_met(self.chunks[-1])
+        fields_d = {k: F[i] for i, k in enumerate(FIELDS)}
+        errors_d = {k: Fe[i] for i, k in enumerate(FIELDS)}
+        fields_d["T_star"] = Tv / u2
+        errors_d["T_star"] = Te / u2
+        extra = {}
+        if enskog:
+            off = i_wT + 1
+            for j, name in enumerate(ENSKOG_FIELDS):
+                fields_d[name] = val[off + j * n_cells: off + (j + 1) * n_cells]
+                errors_d[name] = err[off + j * n_cells: off + (j + 1) * n_cells]
+            extra = dict(blocks_collisional=np.array(
+                [obs(b)[off: off + N_COLL * n_cells].reshape(N_COLL, n_cells) for b in bm]),
+                profile_u=self._prof_U.copy() if mode == 1 else np.zeros(0))
+        res = CouetteDSMCResult(params=params, y=yc.copy(), fields=fields_d, errors=errors_d,
+                                blocks=blocks, block_t=block_t, wall=wall, steady=steady,
+                                diagnostics=diag, t=np.arange(1, n_tr + n_av + 1) * dt,
+                                T_series=series[:, 0] / u2, **extra)
+        if not steady and s["on_unsteady"] == "raise":
+            raise NoSteadyStateError(
+                f"DSMC Couette e={s['e']:g}, St={s['St']:g}, phi={s['phi']:g}, "
+                f"walls={s['walls']}: the channel temperature still trends in the averaging "
+                f"window (t-statistic {z:+.1f}, change {100 * change:+.1f} %); increase "
+                "dsmc.t_transient")
+        return res
+
+
+def _next_goal(n_av: int, dt: float, err: float, target: float, tau_t: float,
+               min_blocks: int, n_cap: int) -> int:
+    """Averaging steps of the next chunk: :func:`granhydro.dsmc.statistics.time_for_error`
+    from the error ``err`` after ``n_av`` steps (``tau_t``: autocorrelation time in
+    ``1/gamma_dot``), in steps, at most ``n_cap``."""
+    t_next = time_for_error(n_av * dt, err, target, tau_t, min_blocks=min_blocks)
+    return min(int(math.ceil(t_next / dt)), n_cap)
+
+
 def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 walls: str = "specular", chi: float = 1.0, T_w_star: float = 1.0,
                 wall_speed: float | None = None, initial_slope: float | None = None,
@@ -636,362 +1113,35 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
     NoSteadyStateError
         The channel temperature trends in the averaging window and ``on_unsteady="raise"``.
     """
-    e = check_range("e", e, 0.0, 1.0, hi_open=False)
-    St = check_range("St", St, 0.0, None)
-    phi = check_range("phi", phi, 0.0, 0.5)
-    H = check_range("H", H, 0.0, None)
-    if walls not in _BC_CODES:
-        raise ParameterError(f"walls must be one of {tuple(_BC_CODES)}, got {walls!r}")
-    chi = check_range("chi", chi, 0.0, 1.0, hi_open=False)
-    T_w_star = check_range("T_w_star", T_w_star, 0.0, None)
-    T0_star = check_range("T0_star", T0_star, 0.0, None)
-    dt = check_range("dt", dt, 0.0, None)
-    if initial_profile is not None:
-        initial_profile = _as_profile(initial_profile)
-    if t_transient is None:
-        t_transient = (UNIFORM_TRANSIENT if initial_profile is None else
-                       warm_transient(initial_profile, phi, H))
-    t_transient = check_range("t_transient", t_transient, 0.0, None, lo_open=False)
-    t_average = check_range("t_average", t_average, 0.0, None)
-    if isinstance(n_cells, bool) or int(n_cells) != n_cells or n_cells < 1:
-        raise ParameterError(f"n_cells = {n_cells!r} must be an integer >= 1")
-    n_cells = int(n_cells)
-    if isinstance(n_particles, bool) or int(n_particles) != n_particles or \
-            n_particles < MIN_PARTICLES:
-        raise ParameterError(f"n_particles = {n_particles!r} must be an integer >= {MIN_PARTICLES}")
-    N = int(n_particles)
-    if t_average < 20 * dt:
-        raise ParameterError(f"t_average = {t_average:g} must be at least 20 dt = {20 * dt:g}")
-    if target_error is not None:
-        target_error = check_range("target_error", target_error, 0.0, 1.0)
-        t_average_max = (T_AVERAGE_MAX_FACTOR * t_average if t_average_max is None else
-                         check_range("t_average_max", t_average_max, t_average, None,
-                                     lo_open=False))
-        if isinstance(min_blocks, bool) or int(min_blocks) != min_blocks or min_blocks < 2:
-            raise ParameterError(f"min_blocks = {min_blocks!r} must be an integer >= 2")
-        min_blocks = int(min_blocks)
-    elif t_average_max is not None:
-        raise ParameterError("t_average_max caps the incremental averaging: it needs "
-                             "target_error")
-    if isinstance(target_on, str):
-        target_on = (target_on,)
-    target_on = tuple(target_on)
-    if not target_on or any(q not in TARGET_QUANTITIES for q in target_on):
-        raise ParameterError(f"target_on must be a non-empty selection of {TARGET_QUANTITIES}, "
-                             f"got {target_on!r}")
-    if "slip" in target_on and walls == "periodic":
-        raise ParameterError("target_on = 'slip' needs walls (not the periodic Lees-Edwards "
-                             "cell)")
-    if on_unsteady not in ("raise", "return"):
-        raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
-    if isinstance(enskog, (bool, np.bool_)):
-        enskog = bool(enskog)
-        mode = int(enskog)
-    elif isinstance(enskog, str) and enskog in ENSKOG_MODES:
-        mode = ENSKOG_MODES[enskog]
-        enskog = True if enskog == "shift" else enskog
-    else:
-        raise ParameterError(f"enskog must be one of False, True, 'shift' (= True) or 'esmc', "
-                             f"got {enskog!r}")
-    esmc_cell = check_range("esmc_cell", esmc_cell, 0.0, 1.0, hi_open=False)
-    if esmc_walls not in ("exclude", "mirror"):
-        raise ParameterError(f"esmc_walls must be 'exclude' or 'mirror', got {esmc_walls!r}")
-    if esmc_walls == "mirror" and (mode != 2 or walls != "specular"):
-        raise ParameterError("esmc_walls = 'mirror' needs enskog = 'esmc' and specular walls, "
-                             f"got enskog = {enskog!r}, walls = {walls!r}")
-    local_g0 = isinstance(g0, str)
-    if local_g0:
-        if g0 != "local":
-            raise ParameterError(f"g0 must be a number in (0, inf) or 'local', got {g0!r}")
-    else:
-        if isinstance(g0, (bool, np.bool_)):
-            raise ParameterError(f"g0 must be a number in (0, inf) or 'local', got {g0!r}")
-        g0 = check_range("g0", g0, 0.0, math.inf)
-    if (local_g0 or g0 != 1.0) and mode != 2:
-        raise ParameterError(f"g0 = {g0!r} needs enskog = 'esmc' (the Boltzmann DSMC and the "
-                             f"Enskog shift are dilute, g0 = 1); got enskog = {enskog!r}")
-    enskog_u_time = check_range("enskog_u_time", enskog_u_time, 0.0, None)
-    if (mode == 1 or local_g0) and enskog_u_time < dt:
-        raise ParameterError(f"enskog_u_time = {enskog_u_time:g} must be at least dt = {dt:g}")
-    uw = 0.5 * _GAMMA * H if wall_speed is None else float(wall_speed)
-    slope = _GAMMA if initial_slope is None else float(initial_slope)
-    inv_tau = 0.0 if math.isinf(St) else _GAMMA / St
-    kind = _BC_CODES[walls]
-    u2 = units.shear_unit(_GAMMA)
-    Tw = T_w_star * u2
-    n = units.number_density(phi)
-    dy = H / n_cells
-    yc = -0.5 * H + (np.arange(n_cells) + 0.5) * dy
-    pair_factor = n * n_cells / N     # F_N / V_cell
-    n_ref = n * n_cells / N           # density of one particle per cell
-
-    rng = np.random.default_rng(seed)
-    if initial_profile is None:
-        # stratified uniform positions (mean y ~ H N^-3/2) and a zero-mean Maxwellian about
-        # u = slope * y: an initial mean c_y would be conserved forever in the Lees–Edwards
-        # cell and wind the particles through the shifted boundary (spurious x-momentum)
-        y = -0.5 * H + H * (np.arange(N) + rng.random(N)) / N
-        v = rng.standard_normal((N, 3)) * math.sqrt(T0_star * u2)
-        v -= v.mean(axis=0)
-        v[:, 0] += slope * y
-        u_start = slope * yc
-    else:
-        y, v = sample_profile(initial_profile, H, N, rng)
-        u_start = np.interp(yc, initial_profile.y, initial_profile.u_x)
-    p0 = v.sum(axis=0) / N
-    h = dt / _GAMMA
-    n_tr = int(round(t_transient / dt))
-    n_av = int(round(t_average / dt))
-    n_sub = min(_MAX_SUB, n_av)
-    L = -(-n_av // n_sub)          # steps per sub-block (n_av rounded up to n_sub * L)
-    n_av = n_sub * L
-    series = np.empty((n_tr + n_av, 3))
-    sub = np.zeros((n_sub, n_cells, N_ACC))
-    wall_acc = np.zeros((2, N_WALL))
-    wall_sub = np.zeros((n_sub, 2, N_WALL))
-    counts = np.zeros(4, dtype=np.int64)
-    args = (h, H, n_cells, _GAMMA, inv_tau, pair_factor, e, kind, -uw, uw, Tw, chi, rng)
-    # Enskog shift: running average of the cell-mean c_x (start: the initial profile)
-    prof_A = np.zeros((n_cells, 2))
-    prof_A[:, 0] = N / n_cells
-    prof_A[:, 1] = prof_A[:, 0] * u_start
-    prof_U = u_start.copy()
-    lam = min(1.0, dt / enskog_u_time)
-    pc_sub = np.zeros((n_sub if enskog else 1, n_cells if enskog else 1, N_COLL))
-    pc_tr = np.zeros((1, N_COLL))
-    ens = (mode, _SIGMA, lam, prof_A, prof_U)
-    n_fine = int(math.ceil(H / (esmc_cell * _SIGMA) - 1e-9)) if mode == 2 else 1
-    mirror = esmc_walls == "mirror"
-    # ESMC pair correlation: a constant factor, or the local one from running-average counts
-    # of the collision cells (started from the initial positions)
-    esmc_dens = None
-    if local_g0:
-        esmc_dens = np.bincount(np.clip(((y + 0.5 * H) / (H / n_fine)).astype(np.int64), 0,
-                                        n_fine - 1), minlength=n_fine).astype(float)
-    g0_args = (1.0 if local_g0 else g0, esmc_dens)
-    bar = _progress(n_tr + n_av, progress, f"DSMC Couette e={e:g} St={St:g} {walls}")
-    t0 = time.perf_counter()
-    done = 0
-    dummy = np.zeros((n_cells, N_ACC))
-    wall_tr = np.zeros((2, N_WALL))   # transient wall counters (not reported)
-    while done < n_tr:
-        m = min(2000, n_tr - done)
-        run_steps(y, v, m, *args, wall_tr, dummy, False, series[done:done + m], counts, *ens,
-                  pc_tr, n_fine, None, mirror, *g0_args)
-        done += m
-        if bar is not None:
-            bar.update(m)
-    counts_tr = counts.copy()
-    for b in range(n_sub):
-        wa = np.zeros((2, N_WALL))
-        run_steps(y, v, L, *args, wa, sub[b], True, series[done:done + L], counts, *ens,
-                  pc_sub[b] if enskog else pc_tr, n_fine, None, mirror, *g0_args)
-        wall_sub[b] = wa
-        wall_acc += wa
-        done += L
-        if bar is not None:
-            bar.update(L)
-    chunks: list[dict] = []
-    if target_error is not None:
-        # incremental averaging: more sub-blocks of L steps until the centre T* is known to
-        # target_error (or the cap); pairs are merged at 2 _MAX_SUB sub-blocks
-        subs, walls_l = list(sub), list(wall_sub)
-        pcs = list(pc_sub) if enskog else []
-        n_cap = int(math.ceil(t_average_max / dt - 1e-9))
-        while True:
-            errs_c, nb_c, tau_c = centre_errors(np.array(subs), L, series[n_tr:done], yc,
-                                                n_ref, target_on, uw)
-            worst = max(errs_c, key=errs_c.get)
-            err_c = errs_c[worst]
-            chunks.append(dict(t_average=n_av * dt, standard_error=err_c, n_blocks=nb_c,
-                               errors=errs_c, worst=worst))
-            if (err_c <= target_error and nb_c >= min_blocks) or n_av >= n_cap:
-                break
-            t_next = time_for_error(n_av * dt, err_c, target_error, tau_c * dt,
-                                    min_blocks=min_blocks)
-            n_goal = min(int(math.ceil(t_next / dt)), n_cap)
-            while done - n_tr < n_goal:
-                if len(subs) >= 2 * _MAX_SUB:       # merge pairs: L doubles
-                    subs = [subs[i] + subs[i + 1] for i in range(0, len(subs), 2)]
-                    walls_l = [walls_l[i] + walls_l[i + 1] for i in range(0, len(walls_l), 2)]
-                    if enskog:
-                        pcs = [pcs[i] + pcs[i + 1] for i in range(0, len(pcs), 2)]
-                    L *= 2
-                if series.shape[0] < done + L:
-                    series = np.concatenate([series, np.empty((max(L, n_goal + n_tr - done,
-                                                                   series.shape[0] // 2), 3))])
-                sb = np.zeros((n_cells, N_ACC))
-                wa = np.zeros((2, N_WALL))
-                pb = np.zeros((n_cells, N_COLL)) if enskog else pc_tr
-                run_steps(y, v, L, *args, wa, sb, True, series[done:done + L], counts, *ens,
-                          pb, n_fine, None, mirror, *g0_args)
-                subs.append(sb)
-                walls_l.append(wa)
-                if enskog:
-                    pcs.append(pb)
-                wall_acc += wa
-                done += L
-                if bar is not None:
-                    bar.update(L)
-            n_av = done - n_tr
-        series = series[:done]
-        sub, wall_sub = np.array(subs), np.array(walls_l)
-        if enskog:
-            pc_sub = np.array(pcs)
-        n_sub = sub.shape[0]
-        if n_sub * L != n_av:
-            raise AssertionError("sub-block bookkeeping")   # pragma: no cover
-        if chunks[-1]["standard_error"] > target_error or chunks[-1]["n_blocks"] < min_blocks:
-            warnings.warn(
-                f"DSMC Couette: target_error = {target_error:g} not reached: relative standard "
-                f"error of the {_QUANTITY_NAMES[chunks[-1]['worst']]} "
-                f"{chunks[-1]['standard_error']:.3g} with "
-                f"{chunks[-1]['n_blocks']} blocks after t_average_max = {n_av * dt:g}/gamma_dot;"
-                " raise dsmc.t_average_max or n_particles", RuntimeWarning, stacklevel=2)
-    wall_time = time.perf_counter() - t0
-    if bar is not None:
-        bar.close()
-
-    # ---- statistics -------------------------------------------------------------------
-    av = series[n_tr:]
-    tau = max(integrated_autocorrelation_time(av[:, 0]), integrated_autocorrelation_time(av[:, 1]))
-    nb = choose_n_blocks(n_sub, tau / L)
-    X = sub.reshape(n_sub, -1) / L            # per-sample sums, sub-block means
-    if enskog:
-        # virial sums per step / step length -> collisional stress F_N/V sum(...)/t
-        X = np.concatenate([X, pc_sub.reshape(n_sub, -1) * (n_ref / (L * h))], axis=1)
-    bm = block_means(X, nb)
-    nf = len(FIELDS)
-    n_s = n_cells * N_ACC
-    i_wT = nf * n_cells + n_cells
-
-    def obs(mean: np.ndarray) -> np.ndarray:
-        S = mean[:n_s].reshape(n_cells, N_ACC)
-        F = fields_from_sums(S, yc, n_ref)
-        T = (F[3] + F[4] + F[5]) / (3.0 * F[0])
-        wT = (S[:, 0] * T).sum() / S[:, 0].sum()   # mass-weighted channel temperature
-        if not enskog:
-            return np.concatenate([F.ravel(), T, [wT]])
-        Pc = mean[n_s:].reshape(n_cells, N_COLL).T            # (6, n_cells)
-        tot = F[[3, 4, 5, 6]] + Pc[[0, 1, 2, 3]]
-        return np.concatenate([F.ravel(), T, [wT], Pc.ravel(), tot.ravel()])
-
-    val, err = jackknife(bm, obs)
-    F = val[: nf * n_cells].reshape(nf, n_cells)
-    Fe = err[: nf * n_cells].reshape(nf, n_cells)
-    Tv = val[nf * n_cells: nf * n_cells + n_cells]
-    Te = err[nf * n_cells: nf * n_cells + n_cells]
-    blocks = np.array([obs(b)[: nf * n_cells].reshape(nf, n_cells) for b in bm])
-    per = n_sub // nb
-    # centre time of each block (block_means drops the remainder at the start)
-    block_t = (n_tr + (n_sub - per * nb) * L + (np.arange(nb) + 0.5) * per * L) * dt
-    z, change = trend_t(av[:, 0], max(4, min(10, nb)), return_change=True)
-    steady = not (abs(z) >= 5.0 and abs(change) > 0.01)
-    if steady and nb < 8:
-        warnings.warn(f"DSMC Couette: only {nb} blocks of >= 5 autocorrelation times "
-                      f"({tau * dt:.3g}/gamma_dot) in t_average = {t_average:g}; errors are "
-                      "unreliable, increase t_average", RuntimeWarning, stacklevel=2)
-
-    # ---- walls ------------------------------------------------------------------------
-    t_int = n_av * h                          # internal averaging time
-    flux = n * H / N / t_int                  # (F_N / A) / t
-    wb = block_means(wall_sub.reshape(n_sub, -1), nb).reshape(nb, 2, N_WALL) * (n_sub / t_int)
-    wall: dict[str, dict[str, float]] = {}
-    for side, name, sgn in ((0, "lower", 1.0), (1, "upper", -1.0)):
-        a = wall_acc[side]
-        # rate per area and its block error (momentum given to the gas)
-        rate_b = wb[:, side, :] * (n * H / N)
-        def _m(j):
-            return float(rate_b[:, j].mean()), float(rate_b[:, j].std(ddof=1) / math.sqrt(nb))
-        fx, fx_e = _m(1)
-        fy, fy_e = _m(2)
-        q, q_e = _m(3)
-        ne = a[4]
-        wall[name] = dict(
-            hits=float(a[0]), x_momentum_exchanged=float(a[1]),
-            shear_stress=sgn * fx, shear_stress_err=fx_e,
-            normal_stress=sgn * fy, normal_stress_err=fy_e,
-            heat_to_gas=q, heat_to_gas_err=q_e, emitted=float(ne),
-            emitted_mean_slip=float(a[5] / ne) if ne else math.nan,
-            emitted_mean_slip_err=float(math.sqrt(max(a[6] / ne - (a[5] / ne) ** 2, 0.0) / ne))
-            if ne else math.nan,
-            emitted_Tx=float(a[6] / ne) if ne else math.nan,
-            emitted_cy2=float(a[7] / ne) if ne else math.nan,
-            hit_rate=float(a[0]) * flux)
-    nc_av = int(counts[0] - counts_tr[0])
-    mass = float((F[0] * dy).sum())
-    params = dict(e=e, St=St, phi=phi, H=H, N=n_cells, walls=walls, chi=chi, T_w_star=T_w_star,
-                  wall_speed=uw, initial_slope=slope, T0_star=T0_star, n_particles=N, dt=dt,
-                  t_transient=t_transient, t_average=n_av * dt, seed=seed, enskog=enskog)
-    if initial_profile is not None:
-        params["start"] = "profile"
-    if target_error is not None:
-        params["target_error"] = target_error
-        if target_on != ("T_star",):
-            params["target_on"] = list(target_on)
-        params["t_average_max"] = t_average_max
-    if mode == 1:
-        params["enskog_u_time"] = enskog_u_time
-    if mode == 2:
-        params["esmc_cell"] = esmc_cell
-        if mirror:
-            params["esmc_walls"] = esmc_walls
-        if local_g0 or g0 != 1.0:
-            params["g0"] = g0
-        if local_g0:
-            params["enskog_u_time"] = enskog_u_time
-    diag = dict(drift_t=float(z), drift_change=float(change), n_blocks=int(nb),
-                tau_int=float(tau * dt), n_collisions=int(counts[0]),
-                collisions_per_second=float(counts[0]) / max(wall_time, 1e-12),
-                collision_rate_per_particle=2.0 * nc_av / (N * n_av * dt),
-                acceptance=float(counts[0]) / max(1, int(counts[1])), wall_time=wall_time,
-                particles_outside=int(counts[2]), n_particles_final=int(y.size),
-                mean_T_star=float(val[i_wT] / u2), mean_T_star_err=float(err[i_wT] / u2),
-                mass_per_area=mass, mass_per_area_exact=n * H,
-                mean_velocity_initial=p0.tolist(), mean_velocity_final=(v.sum(axis=0) / N).tolist())
-    if mode == 2:
-        diag["esmc_cells"] = n_fine
-        diag["esmc_bound_violations"] = int(counts[3])
-        if local_g0:
-            # the local g0 of the collision cells at the end of the run (running averages),
-            # and its sampling-cell profile: the overlap-weighted mean of the collision cells
-            gl = np.array([g0_carnahan_starling(min(x, PHI_LOCAL_MAX)) for x in
-                           (math.pi / 6.0) * (n * n_fine / N) * esmc_dens])
-            diag["esmc_g0_min"] = float(gl.min())
-            diag["esmc_g0_max"] = float(gl.max())
-            ef = np.linspace(-0.5 * H, 0.5 * H, n_fine + 1)
-            ec = np.linspace(-0.5 * H, 0.5 * H, n_cells + 1)
-            ov = np.clip(np.minimum(ec[1:, None], ef[None, 1:])
-                         - np.maximum(ec[:-1, None], ef[None, :-1]), 0.0, None)
-            diag["esmc_g0_profile"] = (ov @ gl / ov.sum(axis=1)).tolist()
-    if target_error is not None:
-        diag["chunks"] = chunks
-        diag["target_met"] = bool(chunks[-1]["standard_error"] <= target_error
-                                  and chunks[-1]["n_blocks"] >= min_blocks)
-    fields_d = {k: F[i] for i, k in enumerate(FIELDS)}
-    errors_d = {k: Fe[i] for i, k in enumerate(FIELDS)}
-    fields_d["T_star"] = Tv / u2
-    errors_d["T_star"] = Te / u2
-    extra = {}
-    if enskog:
-        off = i_wT + 1
-        for j, name in enumerate(ENSKOG_FIELDS):
-            fields_d[name] = val[off + j * n_cells: off + (j + 1) * n_cells]
-            errors_d[name] = err[off + j * n_cells: off + (j + 1) * n_cells]
-        extra = dict(blocks_collisional=np.array(
-            [obs(b)[off: off + N_COLL * n_cells].reshape(N_COLL, n_cells) for b in bm]),
-            profile_u=prof_U.copy() if mode == 1 else np.zeros(0))
-    res = CouetteDSMCResult(params=params, y=yc, fields=fields_d, errors=errors_d, blocks=blocks,
-                            block_t=block_t, wall=wall, steady=steady, diagnostics=diag,
-                            t=np.arange(1, n_tr + n_av + 1) * dt, T_series=series[:, 0] / u2,
-                            **extra)
-    if not steady and on_unsteady == "raise":
-        raise NoSteadyStateError(
-            f"DSMC Couette e={e:g}, St={St:g}, phi={phi:g}, walls={walls}: the channel "
-            f"temperature still trends in the averaging window (t-statistic {z:+.1f}, change "
-            f"{100 * change:+.1f} %); increase dsmc.t_transient")
-    return res
-
+    run = CouetteDSMCRun(e, St, phi, H, n_cells, walls=walls, chi=chi, T_w_star=T_w_star,
+                         wall_speed=wall_speed, initial_slope=initial_slope, T0_star=T0_star,
+                         n_particles=n_particles, dt=dt, t_transient=t_transient,
+                         t_average=t_average, seed=seed, enskog=enskog,
+                         enskog_u_time=enskog_u_time, esmc_cell=esmc_cell,
+                         esmc_walls=esmc_walls, g0=g0, on_unsteady=on_unsteady,
+                         progress=progress, initial_profile=initial_profile,
+                         target_error=target_error, t_average_max=t_average_max,
+                         min_blocks=min_blocks, target_on=target_on)
+    try:
+        run.advance_to(run.n_first)
+        if run.target_error is not None:
+            # incremental averaging: more sub-blocks until the target quantities are known
+            # to target_error (or the cap)
+            while True:
+                ch = run.record_chunk()
+                if run.chunk_met(ch) or run.n_av >= run.n_cap:
+                    break
+                run.advance_to(run.next_goal(ch))
+            if not run.chunk_met(ch):
+                warnings.warn(
+                    f"DSMC Couette: target_error = {run.target_error:g} not reached: relative "
+                    f"standard error of the {_QUANTITY_NAMES[ch['worst']]} "
+                    f"{ch['standard_error']:.3g} with {ch['n_blocks']} blocks after "
+                    f"t_average_max = {run.n_av * run.dt:g}/gamma_dot; raise "
+                    "dsmc.t_average_max or n_particles", RuntimeWarning, stacklevel=2)
+    finally:
+        run.close()
+    return run.result()
 
 # ------------------------------------------------------------------------------------
 # independent replicas
