@@ -643,29 +643,32 @@ def test_replica_error_matches_the_spread_of_independent_runs():
         assert 0.33 < d[key] / ref < 3.0
 
 
-def test_replicas_that_miss_the_combined_target_are_topped_up():
-    """Replicas capped below their own target (t_average_max) miss the combined target; the
-    top-up rounds add replicas (seeds continuing) by the 1/sqrt(n) law until it is met or the
-    cap of TOPUP_FACTOR x replicas is reached, and the combined error falls as 1/sqrt(n) of
-    the replicas' own errors (independent means)."""
-    with _quiet():
+def test_lockstep_replicas_that_reach_t_average_max_stop_there():
+    """Lock-step replicas whose combined error misses the target by t_average_max stop
+    there together (no further replicas: the seeds are the k requested), say so (warning,
+    target_met false), every chunk of the history is above the target, and the combined
+    error is about 1/sqrt(k) of the replicas' own errors (independent means)."""
+    with pytest.warns(RuntimeWarning, match="target_error = 0.004 not reached"):
         r = dc.run_replicas(0.9, math.inf, PHI, 4 * LAM, 8, replicas=2, seed=60,
                             n_particles=1000, dt=0.1, t_transient=20.0, t_average=50.0,
                             T0_star=200.0, walls="maxwell", T_w_star=200.0,
                             on_unsteady="return", target_error=0.004, t_average_max=100.0)
     d = r.diagnostics
-    n = d["replicas"]
-    assert n > 2 and d["replica_rounds"] >= 2
-    assert d["replica_seeds"] == list(range(60, 60 + n))
-    assert d["target_met"] == (d["chunks"][-1]["standard_error"] <= 0.004)
-    assert d["target_met"] or n == dc.TOPUP_FACTOR * 2
+    assert d["replicas"] == 2 and d["replica_seeds"] == [60, 61]
+    # the cap, rounded up to a whole sub-block (here 3 steps of 0.1), the same for both
+    t_end = r.params["t_average"]
+    assert d["replica_t_average"] == [t_end] * 2 and 100.0 <= t_end < 100.3
+    assert not d["target_met"]
+    assert d["chunks"][-1]["t_average"] == t_end
+    assert all(c["standard_error"] > 0.004 for c in d["chunks"])
     own = [ch[-1]["standard_error"] for ch in d["replica_chunks"]]
-    assert d["chunks"][-1]["standard_error"] < 1.5 * np.sqrt(np.mean(np.square(own)) / n)
+    assert d["chunks"][-1]["standard_error"] < 1.5 * np.sqrt(np.mean(np.square(own)) / 2)
+    assert d["chunks"][-1]["standard_error"] == pytest.approx(_centre_rel_err(r), rel=1e-12)
 
 
 def test_replicas_with_target_error_meet_it_combined(tmp_path):
-    """With target_error each replica averages to target sqrt(k); the combined relative error
-    of the centre T* then meets about the target (the diagnostics say whether it did), and
+    """With target_error the replicas advance in lock step until their combined relative
+    error of the centre T* meets the target (the diagnostics say whether it did), and
     run_case stores the replica count and per-replica centre T* in the file."""
     import tomllib
 
@@ -677,13 +680,13 @@ def test_replicas_with_target_error_meet_it_combined(tmp_path):
     with _quiet():
         res = dc.run_case(case, case.model, tmp_path / "rep.h5")
     d = res.diagnostics
-    # two replicas, plus top-up replicas if the combined error missed the target
-    assert d["replicas"] >= 2 and len(d["replica_centre_T_star"]) == d["replicas"]
-    assert d["replica_seeds"] == list(range(d["replica_seeds"][0],
-                                            d["replica_seeds"][0] + d["replicas"]))
-    for ch in d["replica_chunks"]:
-        last = ch[-1]
-        assert last["standard_error"] <= 0.03 * math.sqrt(2) or last["t_average"] >= 1000.0
+    # two lock-step replicas, stopped at the first chunk whose combined error met the target
+    assert d["replicas"] == 2 and len(d["replica_centre_T_star"]) == 2
+    assert d["replica_seeds"] == [d["replica_seeds"][0], d["replica_seeds"][0] + 1]
+    assert len(set(d["replica_t_average"])) == 1
+    for ch in d["chunks"][:-1]:
+        assert ch["standard_error"] > 0.03 or ch["n_blocks"] < dc.MIN_BLOCKS
+    assert d["chunks"][-1]["standard_error"] <= 0.03 or d["chunks"][-1]["t_average"] >= 1000.0
     assert d["chunks"][-1]["standard_error"] == pytest.approx(_centre_rel_err(res), rel=1e-12)
     assert d["target_met"] == (d["chunks"][-1]["standard_error"] <= 0.03)
     with h5py.File(tmp_path / "rep.h5", "r") as f:

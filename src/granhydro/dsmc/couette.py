@@ -95,10 +95,6 @@ WARM_TRANSIENT = 50.0
 WARM_MIN_COLLISION_TIMES = 5.0
 #: with ``target_error``: blocks (of >= 5 autocorrelation times) the error needs to count
 MIN_BLOCKS = 8
-#: replicas with ``target_error``: at most this many top-up rounds after the first, and at
-#: most this factor times the requested replicas (and 64) in all
-TOPUP_ROUNDS = 2
-TOPUP_FACTOR = 4
 #: with ``target_error`` and no ``t_average_max``: the cap is this multiple of ``t_average``
 T_AVERAGE_MAX_FACTOR = 16.0
 
@@ -1159,7 +1155,8 @@ def _pooled(vals: np.ndarray, errs: np.ndarray, dof_blocks: int) -> tuple[np.nda
 
 
 def combine_replicas(results: list[CouetteDSMCResult], target_error: float | None = None,
-                     wall_time: float | None = None) -> CouetteDSMCResult:
+                     wall_time: float | None = None, min_blocks: int = MIN_BLOCKS
+                     ) -> CouetteDSMCResult:
     """One result from independent replicas (:func:`run_replicas`).
 
     Fields are the plain mean over the ``k`` replicas (``T_star`` is ``tr P/(3 rho)`` of the
@@ -1174,6 +1171,17 @@ def combine_replicas(results: list[CouetteDSMCResult], target_error: float | Non
     that of the first replica; ``t``/``T_series`` are the first replica's.  Wall counts
     (hits, emitted, exchanged momentum) are summed, wall fluxes averaged, their errors
     combined like the block errors.
+
+    With ``target_error`` the combined relative error of each targeted quantity (the
+    replicas' ``target_on``, read from the last of their ``chunks``) is that of the centre
+    T* above, ``mean(errors["T_star"][c]) / |mean(fields["T_star"][c])|`` over the centre
+    cells ``c``, and for the other quantities the replicas' own relative errors combined as
+    independent means of about equal values, ``sqrt(sum err_i^2)/k``.
+    ``diagnostics["chunks"]`` is one entry of these (``t_average``, ``standard_error`` and
+    ``worst``: the largest, ``n_blocks``: the replicas' blocks in all, ``errors``);
+    ``diagnostics["target_met"]`` is whether the largest is at most ``target_error`` with at
+    least ``min_blocks`` blocks in all (a ``RuntimeWarning`` if not).  This is the stop rule
+    of the lock-step replicas of :func:`run_replicas`.
     """
     k = len(results)
     r0 = results[0]
@@ -1235,16 +1243,16 @@ def combine_replicas(results: list[CouetteDSMCResult], target_error: float | Non
         # the other targeted quantities: the replicas' own relative errors, combined as
         # independent means of about equal values, sqrt(sum err_i^2)/k
         last = [ch[-1] for ch in diag["replica_chunks"] if ch]
-        errs = {"T_star": rel_c}
-        for q in (last[0].get("errors", {}) if last else {}):
-            if q != "T_star":
-                errs[q] = float(np.sqrt(sum(ch["errors"][q] ** 2 for ch in last)) / k)
+        # the targeted quantities (the replicas' target_on; the centre T* without chunks)
+        qs = tuple(last[0].get("errors") or ("T_star",)) if last else ("T_star",)
+        errs = {q: rel_c if q == "T_star" else
+                float(np.sqrt(sum(ch["errors"][q] ** 2 for ch in last)) / k) for q in qs}
         worst = max(errs, key=errs.get)
         diag["chunks"] = [dict(t_average=float(np.mean(diag["replica_t_average"])),
                                standard_error=errs[worst], n_blocks=diag["n_blocks_total"],
                                errors=errs, worst=worst)]
         diag["target_met"] = bool(errs[worst] <= target_error
-                                  and diag["n_blocks_total"] >= MIN_BLOCKS)
+                                  and diag["n_blocks_total"] >= min_blocks)
         if not diag["target_met"]:
             warnings.warn(f"DSMC Couette: {k} replicas: target_error = {target_error:g} not "
                           f"reached: combined relative standard error of the "
@@ -1263,36 +1271,195 @@ def combine_replicas(results: list[CouetteDSMCResult], target_error: float | Non
                    else r0.profile_u))
 
 
-def _replica(args, kw):
-    with warnings.catch_warnings():
-        # judged on the combination: a replica's own few-blocks / target warnings would
-        # repeat k times
-        warnings.simplefilter("ignore", RuntimeWarning)
-        return run_couette(*args, **kw)
+def _lockstep_worker(conn, specs: list[tuple[int, int, tuple, dict]]) -> None:
+    """Worker process of the lock-step replicas: holds the :class:`CouetteDSMCRun` of its
+    replicas (``specs``: replica index, seed, positional and keyword arguments) and answers
+    the parent's commands on ``conn``.
+
+    Replies ``("ok", payload)`` or ``("error", details)``: after the set-up (transient) the
+    payload is per replica ``(n_first, n_cap)``; to ``("advance", n)`` every replica is
+    advanced to ``n`` averaging steps, records its chunk (with a target) and replies
+    ``(n_av, result)``; ``("stop", None)`` ends the worker.
+    """
+    import pickle
+    import signal
+    import traceback
+
+    # Ctrl-C goes to the whole process group: the parent alone handles it (and ends the
+    # workers), so a worker never dies half-way through a reply
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # judged on the combination: a replica's own few-blocks warnings would repeat k times
+    warnings.simplefilter("ignore", RuntimeWarning)
+    current = specs[0]
+    try:
+        runs = []
+        for spec in specs:
+            current = spec
+            runs.append(CouetteDSMCRun(*spec[2], **spec[3]))
+        conn.send(("ok", [(r.n_first, r.n_cap) for r in runs]))
+        while True:
+            cmd, n = conn.recv()
+            if cmd == "stop":
+                return
+            out = []
+            for spec, r in zip(specs, runs):
+                current = spec
+                r.advance_to(n)
+                if r.target_error is not None:
+                    r.record_chunk()
+                out.append((r.n_av, r.result()))
+            conn.send(("ok", out))
+    except BaseException as exc:     # noqa: BLE001 - every failure goes to the parent
+        try:
+            pickle.loads(pickle.dumps(exc))
+        except Exception:            # noqa: BLE001 - an exception that cannot travel
+            exc_sent = None
+        else:
+            exc_sent = exc
+        try:
+            conn.send(("error", dict(exc=exc_sent, type=type(exc).__name__, message=str(exc),
+                                     traceback=traceback.format_exc(), replica=current[0],
+                                     seed=current[1])))
+        except Exception:            # noqa: BLE001 - the parent is gone
+            pass
+    finally:
+        conn.close()
+
+
+class _LockstepPool:
+    """The worker processes of :func:`run_replicas`: replicas split into ``workers``
+    contiguous groups, one persistent process per group (``multiprocessing.Process`` and a
+    ``Pipe``).  ``info`` holds ``(n_first, n_cap)`` per replica after the transients;
+    :meth:`advance_to` returns ``(n_av, result)`` per replica, in replica order.  An exception
+    in a replica is re-raised here (same type and message; a note names the replica and
+    holds the worker's traceback); leaving the ``with`` block on an exception (also
+    ``KeyboardInterrupt``) terminates the workers, a normal exit stops them.
+    """
+
+    def __init__(self, specs: list[tuple[int, int, tuple, dict]], workers: int) -> None:
+        import multiprocessing
+
+        ctx = multiprocessing.get_context()
+        self._groups = [g.tolist() for g in np.array_split(np.arange(len(specs)), workers)]
+        self._procs: list = []
+        self._conns: list = []
+        try:
+            for j, g in enumerate(self._groups):
+                parent, child = ctx.Pipe()
+                p = ctx.Process(target=_lockstep_worker, args=(child, [specs[i] for i in g]),
+                                name=f"granhydro-dsmc-replicas-{j}", daemon=True)
+                p.start()
+                child.close()
+                self._procs.append(p)
+                self._conns.append(parent)
+            self.info = self._gather()
+        except BaseException:
+            self.terminate()
+            raise
+
+    @property
+    def pids(self) -> list[int]:
+        """Process ids of the workers."""
+        return [p.pid for p in self._procs]
+
+    def _gather(self) -> list:
+        """One reply per worker, flattened in replica order; the first failure raises."""
+        from multiprocessing.connection import wait
+
+        out: list = [None] * len(self._conns)
+        pending = dict(enumerate(self._conns))
+        while pending:
+            for c in wait(list(pending.values())):
+                j = next(i for i, x in pending.items() if x is c)
+                try:
+                    tag, payload = c.recv()
+                except EOFError:
+                    self._procs[j].join(1.0)
+                    raise RuntimeError(
+                        f"DSMC replica worker {j} (replicas {self._groups[j]}) ended without "
+                        f"an answer (exit code {self._procs[j].exitcode})") from None
+                if tag == "error":
+                    raise _remote_error(payload)
+                out[j] = payload
+                del pending[j]
+        return [x for part in out for x in part]
+
+    def advance_to(self, n_steps: int) -> list:
+        """Advance every replica to ``n_steps`` averaging steps; ``(n_av, result)`` each."""
+        for c in self._conns:
+            c.send(("advance", int(n_steps)))
+        return self._gather()
+
+    def close(self) -> None:
+        """Stop the workers (normal end) and wait for them."""
+        for c in self._conns:
+            try:
+                c.send(("stop", None))
+            except (OSError, ValueError):
+                pass
+        for p in self._procs:
+            p.join(10.0)
+        self.terminate()
+
+    def terminate(self) -> None:
+        """End the workers that are still alive (error path) and close the pipes."""
+        for p in self._procs:
+            if p.is_alive():
+                p.terminate()
+        for p in self._procs:
+            p.join()
+        for c in self._conns:
+            c.close()
+
+    def __enter__(self) -> "_LockstepPool":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.terminate()
+
+
+def _remote_error(d: dict) -> BaseException:
+    """The exception a replica raised in a worker, for the parent to raise."""
+    exc = d["exc"] if d["exc"] is not None else RuntimeError(f"{d['type']}: {d['message']}")
+    note = (f"raised in DSMC replica {d['replica']} (seed {d['seed']}) in a worker process; "
+            f"its traceback:\n{d['traceback']}")
+    if hasattr(exc, "add_note"):        # Python >= 3.11
+        exc.add_note(note)
+    return exc
 
 
 def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
                  replicas: int = 1, seed: int = 0, target_error: float | None = None,
                  on_unsteady: str = "raise", max_workers: int | None = None,
-                 **kw) -> CouetteDSMCResult:
-    """``replicas`` independent runs of :func:`run_couette` (seeds ``seed, seed + 1, ...``) in
-    parallel processes, combined by :func:`combine_replicas`.
+                 min_blocks: int = MIN_BLOCKS, **kw) -> CouetteDSMCResult:
+    """``replicas`` independent runs of :func:`run_couette` (seeds ``seed, seed + 1, ...``)
+    advanced in lock step in worker processes, combined by :func:`combine_replicas`.
 
-    ``replicas = 1`` is :func:`run_couette` itself (bit-for-bit).  Otherwise the replicas run
-    in a ``concurrent.futures.ProcessPoolExecutor`` with ``min(replicas, os.cpu_count())``
-    workers (or ``max_workers``).  With ``target_error`` each replica averages until its own
-    error is ``target_error sqrt(replicas)`` (capped below 1) with ``ceil(MIN_BLOCKS/k)``
-    blocks (at least 2; together the replicas have :data:`MIN_BLOCKS`), so that the mean of
-    the ``replicas`` independent averages has about ``target_error``.  If the combined error
-    misses it, further replicas (seeds continuing) run in up to :data:`TOPUP_ROUNDS` rounds,
-    each sized by the ``1/sqrt(n)`` law, at most :data:`TOPUP_FACTOR` times ``replicas`` in
-    all (``diagnostics["replicas"]`` the count run, ``["replica_rounds"]`` the rounds);
-    ``diagnostics["target_met"]`` says whether the combined error reached it (a
-    ``RuntimeWarning`` if not).  Other keywords
-    go to :func:`run_couette` (``progress`` is ignored with several replicas).
+    ``replicas = 1`` is :func:`run_couette` itself (bit-for-bit).  Otherwise each replica is
+    a :class:`CouetteDSMCRun` held by one of ``min(replicas, os.cpu_count())`` persistent
+    worker processes (or ``max_workers``; each holds a contiguous group of replicas).
+    Without ``target_error`` every replica averages ``t_average``; each is then bit-for-bit
+    the :func:`run_couette` of its seed.  With ``target_error`` the replicas advance together
+    in chunks: all average ``t_average`` first, and after each chunk the combined errors of
+    the ``target_on`` quantities (exactly those :func:`combine_replicas` reports, so the stop
+    rule and the reported error agree) decide.  The run stops at the first chunk at which the
+    largest is at most ``target_error`` with at least ``min_blocks`` blocks in all, or at
+    ``t_average_max`` (per replica).  Otherwise all replicas continue to the common averaging
+    time the ``t^-1/2`` law predicts from the combined error
+    (:func:`granhydro.dsmc.statistics.time_for_error` with ``ceil(min_blocks/k)`` blocks per
+    replica, at most double the time so far).  The replicas thus always have the same
+    averaging time and their transients are paid once.  ``diagnostics["chunks"]`` is the
+    history of the combined errors (``t_average`` per replica, ``standard_error``,
+    ``worst``, ``errors``, ``n_blocks`` in all), ``["replica_chunks"]`` each replica's own;
+    ``["target_met"]`` says whether the target was reached (a ``RuntimeWarning`` if not),
+    ``["workers"]`` the process count.  An exception in a replica is re-raised here with
+    its message, and the workers are ended.  Other keywords go to :func:`run_couette`
+    (``progress`` is ignored with several replicas).
     """
     import os
-    from concurrent.futures import ProcessPoolExecutor
 
     if isinstance(replicas, bool) or int(replicas) != replicas or replicas < 1:
         raise ParameterError(f"replicas = {replicas!r} must be an integer >= 1")
@@ -1302,43 +1469,47 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     args = (e, St, phi, H, n_cells)
     if k == 1:
         return run_couette(*args, seed=seed, target_error=target_error,
-                           on_unsteady=on_unsteady, **kw)
+                           on_unsteady=on_unsteady, min_blocks=min_blocks, **kw)
     if target_error is not None:
         target_error = check_range("target_error", target_error, 0.0, 1.0)
+    if isinstance(min_blocks, bool) or int(min_blocks) != min_blocks or min_blocks < 2:
+        raise ParameterError(f"min_blocks = {min_blocks!r} must be an integer >= 2")
+    min_blocks = int(min_blocks)
+    if max_workers is not None and (isinstance(max_workers, bool) or
+                                    int(max_workers) != max_workers or max_workers < 1):
+        raise ParameterError(f"max_workers = {max_workers!r} must be an integer >= 1")
     kw.pop("progress", None)
-    per = None if target_error is None else min(target_error * math.sqrt(k), 0.99)
-    run_kw = dict(kw, target_error=per, on_unsteady="return")
-    if per is not None:
-        # the combined error has the blocks of all replicas (and the spread between them)
-        run_kw["min_blocks"] = max(2, -(-MIN_BLOCKS // k))
-    workers = min(k, os.cpu_count() or 1) if max_workers is None else int(max_workers)
+    # blocks each replica needs so that together they have min_blocks
+    per_blocks = max(2, -(-min_blocks // k))
+    run_kw = dict(kw, target_error=target_error, on_unsteady="return", min_blocks=per_blocks)
+    specs = [(i, seed + i, args, dict(run_kw, seed=seed + i)) for i in range(k)]
+    workers = min(k, os.cpu_count() or 1) if max_workers is None else min(k, int(max_workers))
     t0 = time.perf_counter()
-    rounds = 1
-    with ProcessPoolExecutor(max_workers=workers) as ex:
-        futs = [ex.submit(_replica, args, dict(run_kw, seed=seed + i)) for i in range(k)]
-        results = [f.result() for f in futs]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)   # judged after the top-ups
-            res = combine_replicas(results, target_error)
-        # top-up rounds: the replicas stop at their own target, so the combined error meets
-        # the target only about; more replicas (seeds continuing) until it does, each round
-        # sized by the 1/sqrt(n) law of independent means
-        while (target_error is not None and not res.diagnostics["target_met"]
-               and rounds <= TOPUP_ROUNDS and len(results) < min(TOPUP_FACTOR * k, 64)):
-            n = len(results)
-            err = res.diagnostics["chunks"][-1]["standard_error"]
-            want = math.ceil(n * ((err / target_error) ** 2 - 1.0)) if math.isfinite(err) else n
-            extra = min(max(1, want), min(TOPUP_FACTOR * k, 64) - n)
-            futs = [ex.submit(_replica, args, dict(run_kw, seed=seed + n + i))
-                    for i in range(extra)]
-            results += [f.result() for f in futs]
-            rounds += 1
+    history: list[dict] = []
+    with _LockstepPool(specs, workers) as pool:
+        n_goal, n_cap = pool.info[0]
+        while True:
+            out = pool.advance_to(n_goal)
+            n_av = out[0][0]
+            if any(m != n_av for m, _ in out):
+                raise AssertionError("lock-step replicas out of step")   # pragma: no cover
+            results = [r for _, r in out]
+            if target_error is None:
+                break
             with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                res = combine_replicas(results, target_error)
-    res = combine_replicas(results, target_error, wall_time=time.perf_counter() - t0)
+                warnings.simplefilter("ignore", RuntimeWarning)   # judged at the end
+                res = combine_replicas(results, target_error, min_blocks=min_blocks)
+            ch = res.diagnostics["chunks"][-1]
+            history.append(ch)
+            if res.diagnostics["target_met"] or n_av >= n_cap:
+                break
+            n_goal = _next_goal(n_av, results[0].params["dt"], ch["standard_error"],
+                                target_error, res.diagnostics["tau_int"], per_blocks, n_cap)
+    res = combine_replicas(results, target_error, wall_time=time.perf_counter() - t0,
+                           min_blocks=min_blocks)
+    if target_error is not None:
+        res.diagnostics["chunks"] = history
     res.diagnostics["workers"] = workers
-    res.diagnostics["replica_rounds"] = rounds
     if not res.steady and on_unsteady == "raise":
         bad = sum(not s for s in res.diagnostics["replica_steady"])
         raise NoSteadyStateError(
