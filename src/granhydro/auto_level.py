@@ -21,8 +21,9 @@ the accuracy (or ``dsmc.target_error`` if that is smaller) with at least :data:`
 ``dsmc.t_average_max`` (default :data:`T_AVERAGE_MAX_FACTOR` ``* dsmc.t_average``).  The
 chunks are recorded in the rung's ``runs`` (``t_average``, ``standard_error``,
 ``n_blocks`` after each chunk).  With ``dsmc.replicas = k`` the rung is ``k`` independent
-replicas in parallel processes, each averaging to ``accuracy sqrt(k)``, and ``runs`` holds
-the one combined entry (:func:`granhydro.dsmc.couette.combine_replicas`).
+replicas advanced in lock step in parallel processes until their combined errors
+(:func:`granhydro.dsmc.couette.combine_replicas`) meet the target, and ``runs`` holds the
+combined chunks (:func:`granhydro.dsmc.couette.run_replicas`).
 
 The chosen run is the stored result (the normal HDF5 run file, written by that level's
 solver); its root attribute ``model_error`` (JSON) holds ``levels`` (every rung run: level,

@@ -566,7 +566,8 @@ class CouetteDSMCRun:
         n_cells = int(n_cells)
         if isinstance(n_particles, bool) or int(n_particles) != n_particles or \
                 n_particles < MIN_PARTICLES:
-            raise ParameterError(f"n_particles = {n_particles!r} must be an integer >= {MIN_PARTICLES}")
+            raise ParameterError(f"n_particles = {n_particles!r} must be an integer >= "
+                                 f"{MIN_PARTICLES}")
         N = int(n_particles)
         if t_average < 20 * dt:
             raise ParameterError(f"t_average = {t_average:g} must be at least 20 dt = {20 * dt:g}")
@@ -1356,11 +1357,6 @@ class _LockstepPool:
         except BaseException:
             self.terminate()
             raise
-
-    @property
-    def pids(self) -> list[int]:
-        """Process ids of the workers."""
-        return [p.pid for p in self._procs]
 
     def _gather(self) -> list:
         """One reply per worker, flattened in replica order; the first failure raises."""
