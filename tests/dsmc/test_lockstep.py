@@ -163,3 +163,25 @@ def test_an_interrupt_in_the_parent_ends_the_workers(monkeypatch):
         dc.run_replicas(*ARGS, replicas=2, seed=3, t_average=20.0, target_error=0.001,
                         **BASE)
     assert multiprocessing.active_children() == []
+
+
+def test_unsteady_lockstep_replicas_raise_in_the_parent():
+    """Elastic particles in the Lees-Edwards cell (e = 1, St = inf: viscous heating and no
+    sink) have no steady state: with on_unsteady="raise" the parent raises
+    NoSteadyStateError naming the replicas, and with "return" it returns the result marked
+    unsteady, with the trend statistic of the two runs made by hand."""
+    from granhydro.errors import NoSteadyStateError
+
+    args = (1.0, math.inf, 0.01, 4 * LAM, 8)
+    kw = dict(BASE, walls="periodic", T0_star=50.0, t_transient=0.0, t_average=40.0)
+    w = _quiet()
+    try:
+        with pytest.raises(NoSteadyStateError, match="2 of 2 replicas still trend"):
+            dc.run_replicas(*args, replicas=2, seed=4, **dict(kw, on_unsteady="raise"))
+        r = dc.run_replicas(*args, replicas=2, seed=4, **kw)
+        ind = [dc.run_couette(*args, **dict(kw, seed=s)) for s in (4, 5)]
+    finally:
+        w.__exit__(None, None, None)
+    assert not r.steady and r.diagnostics["replica_steady"] == [False, False]
+    assert r.diagnostics["drift_t"] == max((x.diagnostics["drift_t"] for x in ind), key=abs)
+    assert multiprocessing.active_children() == []
