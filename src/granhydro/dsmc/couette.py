@@ -998,6 +998,10 @@ def run_couette(e: float, St: float, phi: float, H: float, n_cells: int, *,
                 ) -> CouetteDSMCResult:
     """DSMC of plane Couette flow (or Lees–Edwards uniform shear) of docs/theory.md §1, docs/couette.md.
 
+    A :class:`CouetteDSMCRun` with these arguments, advanced through its first chunk (and,
+    with ``target_error``, the further chunks until the target or the cap), then its
+    :meth:`CouetteDSMCRun.result`.
+
     Parameters
     ----------
     e : float
