@@ -55,9 +55,10 @@ def main(argv=None) -> int:
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
     print(f"load average {os.getloadavg()[0]:.2f}")
     rows = [("R14", N) for N in a.N] + [("G14", 90)]
-    warm = dataclasses.replace(case.model, level="R14", N=20)
-    for solver in ("imex", "implicit"):   # compile / load the caches outside the timings
-        _run(warm, _perturbed(warm, case.T_star), solver, 0.05)
+    for level in ("R14", "G14"):   # compile / load the caches outside the timings
+        warm = dataclasses.replace(case.model, level=level, N=20)
+        for solver in ("imex", "implicit"):
+            _run(warm, _perturbed(warm, case.T_star), solver, 0.05)
     for level, N in rows:
         m = dataclasses.replace(case.model, level=level, N=N)
         U0 = _perturbed(m, case.T_star)
