@@ -324,6 +324,6 @@ def describe(me: dict) -> str:
     if me.get("basis") == "levels agree":
         # measured: between thermal walls R14 is chosen at accuracy 0.05 with estimate 0.038
         # and a slip 8.6 % off the particles (docs/regularised.md §8)
-        line += ("; the difference of two closures: an error both share (e.g. of the "
-                 "wall model between thermal walls) is not in it")
+        line += ("; the difference of two closures: an error both share (between thermal "
+                 "walls, e.g., the wall model's) is not in it")
     return line
