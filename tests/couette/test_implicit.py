@@ -223,3 +223,4 @@ def test_a_state_that_leaves_validity_is_reported_where_and_when(tmp_path, capsy
     assert hit, err
     assert 0.25 < float(hit.group(2)) <= 0.3
     assert load_run(out).attrs["status"] == "failed"
+

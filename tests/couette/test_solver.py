@@ -298,3 +298,34 @@ def test_readme_main_case(tmp_path, capsys):
     n = r.y.size
     T = (U["P_xx"] + U["P_yy"] + U["P_zz"]) / (3 * U["rho"])
     assert abs(T[n // 2 - 1: n // 2 + 1].mean() / hom.T_star - 1) < 0.10
+
+
+def test_residual_departure_rule():
+    """Falling to the floor, then up tenfold: a departure at the first such time; a start-up
+    rise before the floor is reached, and a fall alone, are not."""
+    from granhydro.couette.trackers import residual_departure
+
+    fall_rise = [(0, 1.0), (1, 1e-2), (2, 1e-4), (3, 5e-4), (4, 1.1e-3), (5, 1e-1)]
+    assert residual_departure(fall_rise) == (2, 1e-4, 4, 1.1e-3)
+    assert residual_departure([(0, 1e-1), (1, 5.0), (2, 1e-2), (3, 1e-5)]) is None
+    assert residual_departure([(0, 1.0), (1, 1e-2), (2, 5e-2)]) is None   # above the floor
+
+
+def test_a_march_that_leaves_its_steady_state_says_so():
+    """G14 in a Lees-Edwards cell of 0.04 lambda (ill posed, docs/stability.md) from its
+    discrete steady state with a 1e-7 perturbation: the residual first falls (to 3.4e-7 at
+    t = 0.55), then grows with the ill-posed modes, and the march warns and says so in its
+    stop reason."""
+    from granhydro.couette import stability as S
+    from granhydro.couette.drivers import time_march
+
+    m = S.lees_edwards_model("G14", "second", 0.9, 10.0, 0.01, "mc", 0.04, N=64)
+    U0 = S.discrete_steady_state(m)
+    r = np.random.default_rng(2)
+    U = U0.copy()
+    for k in range(3, 9):
+        sc = np.max(np.abs(U0[k])) if k >= 6 else U0[k]
+        U[k] = U0[k] + 1e-7 * sc * r.uniform(-1, 1, U0.shape[1])
+    with pytest.warns(RuntimeWarning, match="leaves the steady state"):
+        res = time_march(m, t_end=2.5, U0=U, solver="imex", interval=0.05, tolerance=1e-15)
+    assert "leaves the steady state" in res.stop_reason

@@ -168,6 +168,10 @@ def time_march(model: CouetteModel, *, t_end: float, out=None, interval: float =
         reason = f"steady (residual < {tolerance:g})"
     elif ctrl.info.get("stop_reason"):  # e.g. py-pde turns Ctrl-C into a graceful stop
         reason = str(ctrl.info["stop_reason"])
+    if tracker.departure is not None and not tracker.steady:
+        from .trackers import describe_departure
+
+        reason += "; " + describe_departure(tracker.departure)
     Uf = pde.primitive(final.data) if final is not None else U0
     t_final, r_final = tracker.residuals[-1] if tracker.residuals else (t_start, math.nan)
     if writer is not None:

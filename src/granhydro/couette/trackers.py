@@ -10,7 +10,9 @@ At every storage interval :class:`RunTracker`
    :data:`GRID_SCALE_THRESHOLD` of its size and grew over the last :data:`GRID_SCALE_CHECKS`
    checks (the short-wave instability of G13/G14 in shear, docs/stability.md);
 3. computes the steady residual (:func:`granhydro.couette.state.steady_residual`) and stops
-   the run once it is below the tolerance;
+   the run once it is below the tolerance; warns (once) when the residual, having fallen to
+   :data:`DEPARTURE_FLOOR`, grows :data:`DEPARTURE_FACTOR` times again (the march leaves the
+   steady state it approached; :func:`residual_departure`);
 4. appends the state to the HDF5 file (flushed: readable after a kill);
 5. stops the run (:class:`~granhydro.results.RunInterrupted`) if SIGINT/SIGTERM asked for
    it (:func:`granhydro.results.stop_on_signals`): a stored state is the safe point.
@@ -36,6 +38,28 @@ GRID_SCALE_THRESHOLD = 1e-2
 GRID_SCALE_CHECKS = 3
 #: seconds between progress log lines of a run whose stderr is not a terminal
 LOG_EVERY = 5.0
+#: departure from a steady state: after the steady residual has fallen to at most
+#: DEPARTURE_FLOOR, a later residual DEPARTURE_FACTOR times its minimum says that the march
+#: leaves the state it approached (R14 in the main case on 0.04 lambda: docs/regularised.md §5)
+DEPARTURE_FLOOR = 1e-3
+DEPARTURE_FACTOR = 10.0
+
+
+def residual_departure(residuals: list[tuple[float, float]], floor: float = DEPARTURE_FLOOR,
+                       factor: float = DEPARTURE_FACTOR) -> tuple[float, float, float, float] | None:
+    """``(t_min, r_min, t, r)`` if the residual history ``[(t, r), ...]`` fell to a minimum
+    ``r_min <= floor`` at ``t_min`` and a later residual ``r >= factor r_min`` (the first such,
+    at ``t``); else None.  A start-up transient whose residual rises before it first falls
+    below ``floor`` is not a departure."""
+    t_min, r_min = None, np.inf
+    for t, r in residuals:
+        if not np.isfinite(r):
+            continue
+        if r < r_min:
+            t_min, r_min = t, r
+        elif r_min <= floor and r >= factor * r_min:
+            return t_min, r_min, t, r
+    return None
 
 
 class RunTracker(TrackerBase):
@@ -57,6 +81,9 @@ class RunTracker(TrackerBase):
         self.grid_scale: list[np.ndarray] = []
         self.steady = False
         self.stored_t: float | None = None   # last time handled (stored, if writing)
+        #: (t_min, r_min, t, r) once the march leaves a steady state it approached
+        #: (:func:`residual_departure`), else None
+        self.departure: tuple[float, float, float, float] | None = None
 
     def handle(self, field: FieldCollection, t: float) -> None:
         t = t * self.pde.model.gamma_dot  # py-pde's reduced time -> strain (units 1/gamma_dot)
@@ -65,6 +92,12 @@ class RunTracker(TrackerBase):
         self._check_grid_scale(U, t)
         r = steady_residual(self.pde, field.data, U)
         self.residuals.append((t, r))
+        if self.departure is None:
+            self.departure = residual_departure(self.residuals)
+            if self.departure is not None:
+                import warnings
+
+                warnings.warn(describe_departure(self.departure), RuntimeWarning, stacklevel=2)
         if self.writer is not None and (self.skip_time is None or t > self.skip_time):
             self.writer.append(t, U, r, state=field.data)
         self.stored_t = t
@@ -101,3 +134,12 @@ class RunTracker(TrackerBase):
                 f"{a[k]:.3g} of its size (threshold {GRID_SCALE_THRESHOLD:g}) and grew over the "
                 f"last {GRID_SCALE_CHECKS} checks; use a coarser grid, G10 or the steady solver",
                 field=name, time=t)
+
+
+def describe_departure(dep: tuple[float, float, float, float]) -> str:
+    """One sentence for a :func:`residual_departure` (warning, stop reason)."""
+    t_min, r_min, t, r = dep
+    return (f"the steady residual grew from {r_min:.3g} at t = {t_min:.6g} to {r:.3g} at "
+            f"t = {t:.6g}: the march leaves the steady state it approached (an unstable "
+            "steady state of the discretised model, or none; docs/stability.md, "
+            "docs/regularised.md §5)")
