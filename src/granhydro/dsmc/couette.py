@@ -64,6 +64,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import threading
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -73,7 +74,7 @@ from typing import Any
 import numpy as np
 
 from .. import units
-from ..errors import NoSteadyStateError, ParameterError, check_range
+from ..errors import GranhydroError, NoSteadyStateError, ParameterError, check_range
 from ..geometry import BC_MAXWELL, BC_PERIODIC, BC_SPECULAR
 from ..levels import get_level
 from ..kinetics.enskog_sources import g0_carnahan_starling
@@ -1286,9 +1287,7 @@ def _lockstep_worker(conn, specs: list[tuple[int, int, tuple, dict]]) -> None:
     advanced to ``n`` averaging steps, records its chunk (with a target) and replies
     ``(n_av, result)``; ``("stop", None)`` ends the worker.
     """
-    import pickle
     import signal
-    import traceback
 
     # Ctrl-C goes to the whole process group: the parent alone handles it (and ends the
     # workers), so a worker never dies half-way through a reply
@@ -1316,29 +1315,39 @@ def _lockstep_worker(conn, specs: list[tuple[int, int, tuple, dict]]) -> None:
             conn.send(("ok", out))
     except BaseException as exc:     # noqa: BLE001 - every failure goes to the parent
         try:
-            pickle.loads(pickle.dumps(exc))
-        except Exception:            # noqa: BLE001 - an exception that cannot travel
-            exc_sent = None
-        else:
-            exc_sent = exc
-        try:
-            conn.send(("error", dict(exc=exc_sent, type=type(exc).__name__, message=str(exc),
-                                     traceback=traceback.format_exc(), replica=current[0],
-                                     seed=current[1])))
+            conn.send(("error", _failure(exc, current)))
         except Exception:            # noqa: BLE001 - the parent is gone
             pass
     finally:
         conn.close()
 
 
+def _failure(exc: BaseException, spec: tuple[int, int, tuple, dict]) -> dict:
+    """What a replica's worker sends its parent for :func:`_remote_error` (call it in the
+    ``except`` block): the exception itself if it survives pickling, its type, message and
+    traceback, and the replica index and seed of ``spec``."""
+    import pickle
+    import traceback
+
+    try:
+        pickle.loads(pickle.dumps(exc))
+    except Exception:                # noqa: BLE001 - an exception that cannot travel
+        exc_sent = None
+    else:
+        exc_sent = exc
+    return dict(exc=exc_sent, type=type(exc).__name__, message=str(exc),
+                traceback=traceback.format_exc(), replica=spec[0], seed=spec[1])
+
+
 class _LockstepPool:
     """The worker processes of :func:`run_replicas`: replicas split into ``workers``
     contiguous groups, one persistent process per group (``multiprocessing.Process`` and a
-    ``Pipe``).  ``info`` holds ``(n_first, n_cap)`` per replica after the transients;
-    :meth:`advance_to` returns ``(n_av, result)`` per replica, in replica order.  An exception
-    in a replica is re-raised here (same type and message; a note names the replica and
-    holds the worker's traceback); leaving the ``with`` block on an exception (also
-    ``KeyboardInterrupt``) terminates the workers, a normal exit stops them.
+    ``Pipe``).  ``workers`` is the process count, ``info`` holds ``(n_first, n_cap)`` per
+    replica after the transients; :meth:`advance_to` returns ``(n_av, result)`` per replica,
+    in replica order.  An exception in a replica is re-raised here (same type and message; a
+    note names the replica and holds the worker's traceback); leaving the ``with`` block on
+    an exception (also ``KeyboardInterrupt``) terminates the workers, a normal exit stops
+    them.  :class:`_DaskLockstepPool` is the same on a Dask cluster.
     """
 
     def __init__(self, specs: list[tuple[int, int, tuple, dict]], workers: int) -> None:
@@ -1346,6 +1355,7 @@ class _LockstepPool:
 
         ctx = multiprocessing.get_context()
         self._groups = [g.tolist() for g in np.array_split(np.arange(len(specs)), workers)]
+        self.workers = len(self._groups)
         self._procs: list = []
         self._conns: list = []
         try:
@@ -1424,23 +1434,226 @@ class _LockstepPool:
 def _remote_error(d: dict) -> BaseException:
     """The exception a replica raised in a worker, for the parent to raise."""
     exc = d["exc"] if d["exc"] is not None else RuntimeError(f"{d['type']}: {d['message']}")
-    note = (f"raised in DSMC replica {d['replica']} (seed {d['seed']}) in a worker process; "
+    where = d.get("where", "in a worker process")
+    note = (f"raised in DSMC replica {d['replica']} (seed {d['seed']}) {where}; "
             f"its traceback:\n{d['traceback']}")
     if hasattr(exc, "add_note"):        # Python >= 3.11
         exc.add_note(note)
     return exc
 
 
+#: extra that brings dask.distributed (pyproject.toml)
+DASK_EXTRA = 'pip install "granhydro[sweep]"'
+#: seconds to wait for a Dask scheduler given by address
+DASK_CONNECT_TIMEOUT = "20s"
+# the replicas' few-blocks warnings are judged on the combination; warning filters are
+# process-wide, so actors sharing a worker process take turns in changing them
+_ACTOR_WARN_LOCK = threading.Lock()
+
+
+def dask_distributed(purpose: str = "DSMC replicas on a Dask scheduler"):
+    """The ``dask.distributed`` module, or a :class:`GranhydroError` saying that ``purpose``
+    needs it and naming the extra to install (:data:`DASK_EXTRA`)."""
+    try:
+        import dask.distributed as distributed
+    except ImportError:
+        raise GranhydroError(f"{purpose} needs Dask: {DASK_EXTRA}") from None
+    return distributed
+
+
+def dask_client(scheduler, purpose: str = "DSMC replicas on a Dask scheduler"
+                ) -> tuple[Any, bool]:
+    """A ``dask.distributed.Client`` for ``scheduler`` and whether the caller opened it.
+
+    Parameters
+    ----------
+    scheduler : str or dask.distributed.Client
+        A scheduler address (``"tcp://host:port"``): a new client is connected to it (not
+        made the default client; waits at most :data:`DASK_CONNECT_TIMEOUT`), which the
+        caller closes.  A client: used as it is, and left open.
+    purpose : str
+        What needs Dask, for the error messages.
+
+    Returns
+    -------
+    client : dask.distributed.Client
+    opened : bool
+        ``True`` if the client was opened here (the caller closes it).
+
+    Raises
+    ------
+    GranhydroError
+        Dask is not installed (the message names :data:`DASK_EXTRA`), or the scheduler
+        cannot be reached.
+    ParameterError
+        ``scheduler`` is neither an address nor a client.
+    """
+    distributed = dask_distributed(purpose)
+    _check_scheduler(scheduler)
+    if isinstance(scheduler, distributed.Client):
+        return scheduler, False
+    try:
+        return distributed.Client(scheduler, timeout=DASK_CONNECT_TIMEOUT,
+                                  set_as_default=False), True
+    except OSError as exc:
+        raise GranhydroError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
+
+
+def _check_scheduler(scheduler) -> None:
+    """Raise :class:`ParameterError` unless ``scheduler`` is a non-empty string or a
+    ``dask.distributed.Client`` (Dask is imported only for a value that is not a string)."""
+    if isinstance(scheduler, str):
+        ok = bool(scheduler.strip())
+    else:
+        ok = isinstance(scheduler, dask_distributed().Client)
+    if not ok:
+        raise ParameterError(f"scheduler must be a Dask scheduler address (\"tcp://host:port\") "
+                             f"or a dask.distributed.Client, got {scheduler!r}")
+
+
+class _ReplicaActor:
+    """One lock-step replica on a Dask worker (a ``dask.distributed`` Actor of
+    :class:`_DaskLockstepPool`): holds the :class:`CouetteDSMCRun` of ``spec`` (replica
+    index, seed, positional and keyword arguments).
+
+    The constructor only keeps ``spec`` (it runs as a task and fails nowhere); :meth:`start`
+    sets the run up (transient).  Each method answers ``("ok", payload)`` or ``("error",
+    details)`` as :func:`_lockstep_worker` does, so a failure reaches the parent with its
+    traceback, replica and seed (:func:`_remote_error`).
+    """
+
+    def __init__(self, spec: tuple[int, int, tuple, dict]) -> None:
+        self._spec = spec
+        self._run: CouetteDSMCRun | None = None
+
+    def _error(self, exc: BaseException) -> tuple[str, dict]:
+        d = _failure(exc, self._spec)
+        try:
+            d["where"] = f"on Dask worker {dask_distributed().get_worker().address}"
+        except Exception:            # noqa: BLE001 - not in a worker: say no more
+            d["where"] = "on a Dask worker"
+        return "error", d
+
+    def start(self) -> tuple[str, Any]:
+        """Set the run up and run its transient; payload ``(n_first, n_cap)``."""
+        try:
+            self._run = CouetteDSMCRun(*self._spec[2], **self._spec[3])
+            return "ok", (self._run.n_first, self._run.n_cap)
+        except BaseException as exc:     # noqa: BLE001 - every failure goes to the parent
+            return self._error(exc)
+
+    def advance(self, n_steps: int) -> tuple[str, Any]:
+        """Advance to ``n_steps`` averaging steps, record the chunk (with a target); payload
+        ``(n_av, result)``."""
+        try:
+            r = self._run
+            r.advance_to(n_steps)
+            with _ACTOR_WARN_LOCK, warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                if r.target_error is not None:
+                    r.record_chunk()
+                return "ok", (r.n_av, r.result())
+        except BaseException as exc:     # noqa: BLE001 - every failure goes to the parent
+            return self._error(exc)
+
+
+class _DaskLockstepPool:
+    """:class:`_LockstepPool` on a Dask cluster: one :class:`_ReplicaActor` per replica.
+
+    ``scheduler`` is an address or a client (:func:`dask_client`; a client opened here is
+    closed here).  Replica ``i`` is placed on the ``i``-th worker of the cluster (round
+    robin: a worker runs its actors' calls one at a time); ``workers`` is the count of
+    workers that hold replicas, ``info`` holds ``(n_first, n_cap)`` per replica after the
+    transients and :meth:`advance_to` returns ``(n_av, result)`` per replica, in replica
+    order.  An exception in a replica is re-raised here as by :class:`_LockstepPool` (the
+    note names the replica, its seed and the Dask worker); leaving the ``with`` block,
+    normally or on an exception, releases the actors (a call already running on a worker
+    finishes there first) and closes a client opened here.
+    """
+
+    def __init__(self, specs: list[tuple[int, int, tuple, dict]], scheduler) -> None:
+        import uuid
+
+        self._specs = specs
+        self._client, self._opened = dask_client(scheduler)
+        self._futures: list = []
+        self._actors: list = []
+        try:
+            addrs = sorted(self._client.scheduler_info(n_workers=-1)["workers"])
+            tag = uuid.uuid4().hex[:8]
+            for i, spec in enumerate(specs):
+                # spread over the workers there are now; elsewhere if that one is gone
+                where = (dict(workers=[addrs[i % len(addrs)]], allow_other_workers=True)
+                         if addrs else {})
+                self._futures.append(self._client.submit(
+                    _ReplicaActor, spec, actor=True, pure=False,
+                    key=f"granhydro-dsmc-replica-{i}-seed-{spec[1]}-{tag}", **where))
+            self._actors = [f.result() for f in self._futures]
+            self.workers = len({w for ws in self._client.who_has(self._futures).values()
+                                for w in ws})
+            self.info = self._gather([a.start() for a in self._actors])
+        except BaseException:
+            self.close()
+            raise
+
+    def _gather(self, calls: list) -> list:
+        """The payloads of the actors' ``calls`` (ActorFutures), in replica order; the first
+        failure (in replica order) raises."""
+        out = []
+        for spec, fut in zip(self._specs, calls):
+            try:
+                tag, payload = fut.result()
+            except Exception as exc:     # the call did not come back (e.g. a worker died)
+                if hasattr(exc, "add_note"):
+                    exc.add_note(f"raised by DSMC replica {spec[0]} (seed {spec[1]}) on the "
+                                 "Dask cluster")
+                raise
+            if tag == "error":
+                raise _remote_error(payload)
+            out.append(payload)
+        return out
+
+    def advance_to(self, n_steps: int) -> list:
+        """Advance every replica to ``n_steps`` averaging steps; ``(n_av, result)`` each."""
+        return self._gather([a.advance(int(n_steps)) for a in self._actors])
+
+    def close(self) -> None:
+        """Release the actors and close a client opened here (also on the error path: a
+        failure to release is not raised over the exception that got here)."""
+        futures, self._futures, self._actors = self._futures, [], []
+        try:
+            if futures:
+                self._client.cancel(futures, force=True)
+        except Exception:                # noqa: BLE001 - the cluster is gone already
+            pass
+        finally:
+            if self._opened:
+                self._opened = False
+                self._client.close()
+
+    def __enter__(self) -> "_DaskLockstepPool":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self.close()
+
+
 def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
                  replicas: int = 1, seed: int = 0, target_error: float | None = None,
                  on_unsteady: str = "raise", max_workers: int | None = None,
-                 min_blocks: int = MIN_BLOCKS, **kw) -> CouetteDSMCResult:
+                 min_blocks: int = MIN_BLOCKS, scheduler=None, **kw) -> CouetteDSMCResult:
     """``replicas`` independent runs of :func:`run_couette` (seeds ``seed, seed + 1, ...``)
-    advanced in lock step in worker processes, combined by :func:`combine_replicas`.
+    advanced in lock step in worker processes or on a Dask cluster, combined by
+    :func:`combine_replicas`.
 
-    ``replicas = 1`` is :func:`run_couette` itself (bit-for-bit).  Otherwise each replica is
-    a :class:`CouetteDSMCRun` held by one of ``min(replicas, os.cpu_count())`` persistent
-    worker processes (or ``max_workers``; each holds a contiguous group of replicas).
+    ``replicas = 1`` is :func:`run_couette` itself (bit-for-bit, in this process, also with
+    ``scheduler``).  Otherwise each replica is a :class:`CouetteDSMCRun` held by one of
+    ``min(replicas, os.cpu_count())`` persistent worker processes (or ``max_workers``; each
+    holds a contiguous group of replicas) or, with ``scheduler`` (a Dask scheduler address
+    ``"tcp://host:port"``, connected to and closed here, or a ``dask.distributed.Client``,
+    left open), by one Dask Actor per replica, spread over the cluster's workers
+    (:class:`_DaskLockstepPool`; needs ``pip install "granhydro[sweep]"`` and granhydro on
+    the workers).  Both run the same lock-step loop, so the same seeds give the same numbers.
     Without ``target_error`` every replica averages ``t_average``; each is then bit-for-bit
     the :func:`run_couette` of its seed.  With ``target_error`` the replicas advance together
     in chunks: all average ``t_average`` first, and after each chunk the combined errors of
@@ -1455,8 +1668,9 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     history of the combined errors (``t_average`` per replica, ``standard_error``,
     ``worst``, ``errors``, ``n_blocks`` in all), ``["replica_chunks"]`` each replica's own;
     ``["target_met"]`` says whether the target was reached (a ``RuntimeWarning`` if not),
-    ``["workers"]`` the process count.  An exception in a replica is re-raised here with
-    its message, and the workers are ended.  Other keywords go to :func:`run_couette`
+    ``["workers"]`` the process count (with ``scheduler``: the Dask workers that held
+    replicas).  An exception in a replica is re-raised here with its message, and the
+    workers are ended (the actors released).  Other keywords go to :func:`run_couette`
     (``progress`` is ignored with several replicas).
     """
     import os
@@ -1466,6 +1680,8 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     k = int(replicas)
     if on_unsteady not in ("raise", "return"):
         raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
+    if scheduler is not None:
+        _check_scheduler(scheduler)
     args = (e, St, phi, H, n_cells)
     if k == 1:
         return run_couette(*args, seed=seed, target_error=target_error,
@@ -1478,15 +1694,23 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     if max_workers is not None and (isinstance(max_workers, bool) or
                                     int(max_workers) != max_workers or max_workers < 1):
         raise ParameterError(f"max_workers = {max_workers!r} must be an integer >= 1")
+    if max_workers is not None and scheduler is not None:
+        raise ParameterError("max_workers counts worker processes; with scheduler the Dask "
+                             "cluster's workers hold the replicas: give one of the two")
     kw.pop("progress", None)
     # blocks each replica needs so that together they have min_blocks
     per_blocks = max(2, -(-min_blocks // k))
     run_kw = dict(kw, target_error=target_error, on_unsteady="return", min_blocks=per_blocks)
     specs = [(i, seed + i, args, dict(run_kw, seed=seed + i)) for i in range(k)]
-    workers = min(k, os.cpu_count() or 1) if max_workers is None else min(k, int(max_workers))
     t0 = time.perf_counter()
+    if scheduler is None:
+        workers = min(k, os.cpu_count() or 1) if max_workers is None else min(k, int(max_workers))
+        pool = _LockstepPool(specs, workers)
+    else:
+        pool = _DaskLockstepPool(specs, scheduler)
     history: list[dict] = []
-    with _LockstepPool(specs, workers) as pool:
+    # one lock-step loop for both pools
+    with pool:
         n_goal, n_cap = pool.info[0]
         while True:
             out = pool.advance_to(n_goal)
@@ -1509,7 +1733,7 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
                            min_blocks=min_blocks)
     if target_error is not None:
         res.diagnostics["chunks"] = history
-    res.diagnostics["workers"] = workers
+    res.diagnostics["workers"] = pool.workers
     if not res.steady and on_unsteady == "raise":
         bad = sum(not s for s in res.diagnostics["replica_steady"])
         raise NoSteadyStateError(
