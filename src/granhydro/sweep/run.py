@@ -25,7 +25,6 @@ import h5py
 import numpy as np
 
 from .. import __version__
-from ..errors import GranhydroError
 from ..results import RunInterrupted, _acquire, _open_read, _release, json_safe, stop_on_signals
 from .points import COLUMN_INFO, COLUMNS, TEXT_COLUMNS, run_point
 from .spec import SweepSpec, _plain
@@ -82,16 +81,13 @@ def _append_journal(path: Path, rec: dict) -> None:
 
 
 def _client(scheduler: str | None, workers: int | None, processes: bool):
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise GranhydroError('granhydro sweep needs Dask: pip install "granhydro[sweep]"') \
-            from None
+    # shared with the DSMC replicas (the same import check and connection)
+    from ..dsmc.couette import dask_client, dask_distributed
+
     if scheduler:
-        try:
-            return Client(scheduler, timeout="20s"), None
-        except OSError as exc:
-            raise GranhydroError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
+        return dask_client(scheduler, "granhydro sweep")[0], None
+    distributed = dask_distributed("granhydro sweep")
+    Client, LocalCluster = distributed.Client, distributed.LocalCluster
     n = workers or os.cpu_count() or 1
     import logging
 
