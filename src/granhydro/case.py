@@ -74,6 +74,9 @@ A case file selects the scene and nothing more than it needs::
                             # "N1", "slip" (default the centre T*; "auto" targets all four)
     replicas = 1            # independent replicas (seeds seed, seed+1, ...) run in parallel
                             # processes and combined, integer in [1, 64]
+    scheduler = "tcp://host:8786"
+                            # optional: run the replicas (replicas > 1) as Actors on this
+                            # Dask scheduler instead of in processes (granhydro[sweep])
 """
 
 from __future__ import annotations
@@ -112,7 +115,7 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
     "dsmc": {"n_particles": ((int,), 20000), "dt": (_NUM, 0.02), "t_transient": (_NUM, 200.0),
              "t_average": (_NUM, 1000.0), "seed": ((int,), 0), "target_error": (_NUM, None),
              "t_average_max": (_NUM, None), "replicas": ((int,), 1),
-             "target_on": ((list,), None)},
+             "target_on": ((list,), None), "scheduler": ((str,), None)},
 }
 METHODS = ("moments", "dsmc")
 #: string values of ``model.enskog`` (DSMC only): the mean-velocity shift (= true) and the
@@ -440,6 +443,11 @@ def _check_dsmc(d: dict, auto: bool = False) -> None:
     if not 1 <= k <= MAX_REPLICAS:
         raise CaseFileError(f"'dsmc.replicas' = {k!r} must be an integer in the range "
                             f"[1, {MAX_REPLICAS}]")
+    sch = d["scheduler"]
+    if sch is not None and not sch.strip():
+        raise CaseFileError("'dsmc.scheduler' = \"\" must be a Dask scheduler address, e.g. "
+                            "\"tcp://host:8786\" (leave the key out to run the replicas in "
+                            "processes)")
 
 
 def read_toml(path: str | Path) -> dict:

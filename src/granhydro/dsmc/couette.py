@@ -1777,8 +1777,9 @@ def run_case(case, model, out: str | Path, progress: bool = False,
     Parameters
     ----------
     case : granhydro.case.Case
-        Validated case (``case.dsmc`` holds ``n_particles, dt, t_transient, t_average, seed``;
-        ``case.T_star`` the initial temperature).
+        Validated case (``case.dsmc`` holds ``n_particles, dt, t_transient, t_average, seed``,
+        optionally ``replicas`` and ``scheduler``: :func:`run_replicas`; ``case.T_star`` the
+        initial temperature).
     model : granhydro.couette.model.CouetteModel
         Physics and grid (``N`` cells, ``H``, walls; ``geometry = "uniform_shear"`` runs
         Lees–Edwards; ``enskog``: the Enskog shift).  The closure level is irrelevant to the
@@ -1827,7 +1828,8 @@ def run_case(case, model, out: str | Path, progress: bool = False,
         kw["g0"] = g0
     res = run_replicas(model.e, model.St, model.phi, model.H, model.N, on_unsteady="return",
                        progress=bool(progress), enskog=ens,
-                       replicas=int(d.get("replicas") or 1), **kw)
+                       replicas=int(d.get("replicas") or 1), scheduler=d.get("scheduler"),
+                       **kw)
     parameters = dict(case.parameters(), model=model.as_dict(), dsmc=case.dsmc)
     w = RunWriter(out, parameters, FIELDS, res.y)
     try:
