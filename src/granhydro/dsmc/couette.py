@@ -1563,7 +1563,7 @@ class _DaskLockstepPool:
     ``scheduler`` is an address or a client (:func:`dask_client`; a client opened here is
     closed here).  Replica ``i`` is placed on the ``i``-th worker of the cluster (round
     robin: a worker runs its actors' calls one at a time); ``workers`` is the count of
-    workers that hold replicas, ``info`` holds ``(n_first, n_cap)`` per replica after the
+    workers that hold replicas, ``scheduler`` the scheduler's address, ``info`` holds ``(n_first, n_cap)`` per replica after the
     transients and :meth:`advance_to` returns ``(n_av, result)`` per replica, in replica
     order.  An exception in a replica is re-raised here as by :class:`_LockstepPool` (the
     note names the replica, its seed and the Dask worker); leaving the ``with`` block,
@@ -1576,6 +1576,7 @@ class _DaskLockstepPool:
 
         self._specs = specs
         self._client, self._opened = dask_client(scheduler)
+        self.scheduler = self._client.scheduler.address
         self._futures: list = []
         self._actors: list = []
         try:
@@ -1669,7 +1670,7 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     ``worst``, ``errors``, ``n_blocks`` in all), ``["replica_chunks"]`` each replica's own;
     ``["target_met"]`` says whether the target was reached (a ``RuntimeWarning`` if not),
     ``["workers"]`` the process count (with ``scheduler``: the Dask workers that held
-    replicas).  An exception in a replica is re-raised here with its message, and the
+    replicas, and ``["dask_scheduler"]`` the scheduler's address).  An exception in a replica is re-raised here with its message, and the
     workers are ended (the actors released).  Other keywords go to :func:`run_couette`
     (``progress`` is ignored with several replicas).
     """
@@ -1734,6 +1735,8 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     if target_error is not None:
         res.diagnostics["chunks"] = history
     res.diagnostics["workers"] = pool.workers
+    if scheduler is not None:
+        res.diagnostics["dask_scheduler"] = pool.scheduler
     if not res.steady and on_unsteady == "raise":
         bad = sum(not s for s in res.diagnostics["replica_steady"])
         raise NoSteadyStateError(
