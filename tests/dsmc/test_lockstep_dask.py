@@ -43,9 +43,15 @@ def client(cluster):
         yield c
 
 
-def _actors(client) -> dict:
-    """Actors held per worker."""
-    return client.run(lambda dask_worker: len(dask_worker.state.actors))
+def _actors(client, timeout: float = 5.0) -> dict:
+    """Actors held per worker once none holds any (a worker drops a released actor a moment
+    after the release returns), or after ``timeout``."""
+    t = time.monotonic() + timeout
+    while True:
+        held = client.run(lambda dask_worker: len(dask_worker.state.actors))
+        if sum(held.values()) == 0 or time.monotonic() > t:
+            return held
+        time.sleep(0.05)
 
 
 def _clients(cluster, n: int, timeout: float = 5.0) -> int:
@@ -187,4 +193,36 @@ def test_case_with_a_scheduler_runs_through_run_case(cluster, client, tmp_path):
     assert res.diagnostics["dask_scheduler"] == cluster.scheduler_address
     with h5py.File(tmp_path / "dask.h5", "r") as f, h5py.File(tmp_path / "proc.h5", "r") as g:
         np.testing.assert_array_equal(f["errors"]["T_star"][()], g["errors"]["T_star"][()])
+    assert sum(_actors(client).values()) == 0
+
+
+
+
+def test_actor_handles_use_the_client_of_their_run(cluster, client):
+    """With the default client on another cluster, the actor handles of a run by address
+    talk through the client that run opened (dask binds a new handle to the current client,
+    else the default one), the run reaches its actors and gives the numbers of the process
+    pool, and the other cluster holds no actor."""
+    kw = dict(BASE, t_average=20.0, t_transient=0.0)
+    specs = [(i, 41 + i, ARGS, dict(kw, seed=41 + i)) for i in range(2)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        # the scheduler's HTTP routes take another port than the first cluster's (a warning)
+        warnings.filterwarnings("ignore", "Port .* is already in use", UserWarning)
+        other = distributed.LocalCluster(n_workers=1, processes=False, dashboard_address=None,
+                                         silence_logs=logging.CRITICAL)
+    with other, distributed.Client(other, set_as_default=True) as default, \
+            warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        with dc._DaskLockstepPool(specs, cluster.scheduler_address) as pool:
+            # Actor._client: the client a handle calls through (dask.distributed.Actor)
+            assert all(a._client is pool._client for a in pool._actors)
+            assert not any(a._client is default for a in pool._actors)
+            out = pool.advance_to(pool.info[0][0])
+            assert sum(_actors(default).values()) == 0
+        with dc._LockstepPool(specs, 2) as ref_pool:
+            ref = ref_pool.advance_to(ref_pool.info[0][0])
+    for (n, r), (n_ref, r_ref) in zip(out, ref):
+        assert n == n_ref
+        _assert_same(r, r_ref)
     assert sum(_actors(client).values()) == 0

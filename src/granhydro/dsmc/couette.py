@@ -1589,9 +1589,19 @@ class _DaskLockstepPool:
                 self._futures.append(self._client.submit(
                     _ReplicaActor, spec, actor=True, pure=False,
                     key=f"granhydro-dsmc-replica-{i}-seed-{spec[1]}-{tag}", **where))
-            self._actors = [f.result() for f in self._futures]
-            self.workers = len({w for ws in self._client.who_has(self._futures).values()
-                                for w in ws})
+            distributed = dask_distributed()
+            # the handles are made here, not by f.result(): a handle talks through the client
+            # current when it is made, and one made in the client's event loop takes the
+            # default client (another cluster's, or none)
+            with self._client.as_current():
+                distributed.wait(self._futures)
+                for f in self._futures:
+                    if f.status != "finished":       # e.g. the worker died
+                        raise f.exception()
+                where = self._client.who_has(self._futures)
+                self._actors = [distributed.Actor(_ReplicaActor, where[f.key][0], f.key)
+                                for f in self._futures]
+            self.workers = len({ws[0] for ws in where.values()})
             self.info = self._gather([a.start() for a in self._actors])
         except BaseException:
             self.close()
