@@ -69,6 +69,7 @@ import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -1451,7 +1452,7 @@ DASK_CONNECT_TIMEOUT = "20s"
 _ACTOR_WARN_LOCK = threading.Lock()
 
 
-def dask_distributed(purpose: str = "DSMC replicas on a Dask scheduler"):
+def dask_distributed(purpose: str = "DSMC replicas on a Dask scheduler") -> ModuleType:
     """The ``dask.distributed`` module, or a :class:`GranhydroError` saying that ``purpose``
     needs it and naming the extra to install (:data:`DASK_EXTRA`)."""
     try:
@@ -1461,7 +1462,7 @@ def dask_distributed(purpose: str = "DSMC replicas on a Dask scheduler"):
     return distributed
 
 
-def dask_client(scheduler, purpose: str = "DSMC replicas on a Dask scheduler"
+def dask_client(scheduler: str | Any, purpose: str = "DSMC replicas on a Dask scheduler"
                 ) -> tuple[Any, bool]:
     """A ``dask.distributed.Client`` for ``scheduler`` and whether the caller opened it.
 
@@ -1499,7 +1500,7 @@ def dask_client(scheduler, purpose: str = "DSMC replicas on a Dask scheduler"
         raise GranhydroError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
 
 
-def _check_scheduler(scheduler) -> None:
+def _check_scheduler(scheduler: str | Any) -> None:
     """Raise :class:`ParameterError` unless ``scheduler`` is a non-empty string or a
     ``dask.distributed.Client`` (Dask is imported only for a value that is not a string)."""
     if isinstance(scheduler, str):
@@ -1507,7 +1508,7 @@ def _check_scheduler(scheduler) -> None:
     else:
         ok = isinstance(scheduler, dask_distributed().Client)
     if not ok:
-        raise ParameterError(f"scheduler must be a Dask scheduler address (\"tcp://host:port\") "
+        raise ParameterError("scheduler must be a Dask scheduler address (\"tcp://host:port\") "
                              f"or a dask.distributed.Client, got {scheduler!r}")
 
 
@@ -1563,23 +1564,24 @@ class _DaskLockstepPool:
     ``scheduler`` is an address or a client (:func:`dask_client`; a client opened here is
     closed here).  Replica ``i`` is placed on the ``i``-th worker of the cluster (round
     robin: a worker runs its actors' calls one at a time); ``workers`` is the count of
-    workers that hold replicas, ``scheduler`` the scheduler's address, ``info`` holds ``(n_first, n_cap)`` per replica after the
-    transients and :meth:`advance_to` returns ``(n_av, result)`` per replica, in replica
-    order.  An exception in a replica is re-raised here as by :class:`_LockstepPool` (the
-    note names the replica, its seed and the Dask worker); leaving the ``with`` block,
-    normally or on an exception, releases the actors (a call already running on a worker
-    finishes there first) and closes a client opened here.
+    workers that hold replicas, ``scheduler`` the scheduler's address, ``info`` holds
+    ``(n_first, n_cap)`` per replica after the transients and :meth:`advance_to` returns
+    ``(n_av, result)`` per replica, in replica order.  An exception in a replica is re-raised
+    here as by :class:`_LockstepPool` (the note names the replica, its seed and the Dask
+    worker); leaving the ``with`` block, normally or on an exception, releases the actors (a
+    call already running on a worker finishes there first) and closes a client opened here.
     """
 
-    def __init__(self, specs: list[tuple[int, int, tuple, dict]], scheduler) -> None:
+    def __init__(self, specs: list[tuple[int, int, tuple, dict]], scheduler: str | Any
+                 ) -> None:
         import uuid
 
         self._specs = specs
         self._client, self._opened = dask_client(scheduler)
-        self.scheduler = self._client.scheduler.address
         self._futures: list = []
         self._actors: list = []
         try:
+            self.scheduler: str = self._client.scheduler.address
             addrs = sorted(self._client.scheduler_info(n_workers=-1)["workers"])
             tag = uuid.uuid4().hex[:8]
             for i, spec in enumerate(specs):
@@ -1652,7 +1654,8 @@ class _DaskLockstepPool:
 def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
                  replicas: int = 1, seed: int = 0, target_error: float | None = None,
                  on_unsteady: str = "raise", max_workers: int | None = None,
-                 min_blocks: int = MIN_BLOCKS, scheduler=None, **kw) -> CouetteDSMCResult:
+                 min_blocks: int = MIN_BLOCKS, scheduler: str | Any | None = None,
+                 **kw) -> CouetteDSMCResult:
     """``replicas`` independent runs of :func:`run_couette` (seeds ``seed, seed + 1, ...``)
     advanced in lock step in worker processes or on a Dask cluster, combined by
     :func:`combine_replicas`.
@@ -1680,9 +1683,10 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     ``worst``, ``errors``, ``n_blocks`` in all), ``["replica_chunks"]`` each replica's own;
     ``["target_met"]`` says whether the target was reached (a ``RuntimeWarning`` if not),
     ``["workers"]`` the process count (with ``scheduler``: the Dask workers that held
-    replicas, and ``["dask_scheduler"]`` the scheduler's address).  An exception in a replica is re-raised here with its message, and the
-    workers are ended (the actors released).  Other keywords go to :func:`run_couette`
-    (``progress`` is ignored with several replicas).
+    replicas, and ``["dask_scheduler"]`` the scheduler's address).  An exception in a replica
+    is re-raised here with its message, and the workers are ended (the actors released).
+    Other keywords go to :func:`run_couette` (``progress`` is ignored with several
+    replicas).
     """
     import os
 
@@ -1713,14 +1717,14 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     per_blocks = max(2, -(-min_blocks // k))
     run_kw = dict(kw, target_error=target_error, on_unsteady="return", min_blocks=per_blocks)
     specs = [(i, seed + i, args, dict(run_kw, seed=seed + i)) for i in range(k)]
+    history: list[dict] = []
     t0 = time.perf_counter()
     if scheduler is None:
         workers = min(k, os.cpu_count() or 1) if max_workers is None else min(k, int(max_workers))
-        pool = _LockstepPool(specs, workers)
+        pool: _LockstepPool | _DaskLockstepPool = _LockstepPool(specs, workers)
     else:
         pool = _DaskLockstepPool(specs, scheduler)
-    history: list[dict] = []
-    # one lock-step loop for both pools
+    # one lock-step loop for both pools (each cleans up after itself if its start fails)
     with pool:
         n_goal, n_cap = pool.info[0]
         while True:
