@@ -30,8 +30,9 @@ distributed = pytest.importorskip("dask.distributed")
 
 @pytest.fixture(scope="module")
 def cluster():
-    """Two single-thread workers in this process (0.7 s to start here, against 1.9 s for
-    worker processes; the DSMC kernels need nothing of their own on a worker)."""
+    """Two single-thread workers in this process: 0.7 s to start with a client in a fresh
+    process here, against 1.9 s for worker processes, which then take 1.7 s more to import
+    granhydro for their first actors (docs/dsmc.md, "Replicas")."""
     with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1,
                                   dashboard_address=None, silence_logs=logging.CRITICAL) as c:
         yield c
