@@ -227,3 +227,27 @@ def test_actor_handles_use_the_client_of_their_run(cluster, client):
         assert n == n_ref
         _assert_same(r, r_ref)
     assert sum(_actors(client).values()) == 0
+
+
+def _point(address: str, seed: int) -> dc.CouetteDSMCResult:
+    """A sweep point that runs its replicas on the cluster it runs on."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return dc.run_replicas(*ARGS, replicas=2, seed=seed, scheduler=address,
+                               **dict(BASE, t_average=20.0))
+
+
+def test_points_that_fill_every_thread_still_run_their_replicas(cluster, client):
+    """Two tasks on the two single-thread workers (sweep points) each run replicas on the
+    same cluster: each task leaves its thread's pool while its replicas run, so their actors
+    find threads to be created in (else both wait for ever), and each point gives what its
+    seeds give in processes."""
+    futs = [client.submit(_point, cluster.scheduler_address, s, pure=False) for s in (51, 61)]
+    got = [f.result(timeout=60) for f in futs]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        ref = [dc.run_replicas(*ARGS, replicas=2, seed=s, **dict(BASE, t_average=20.0))
+               for s in (51, 61)]
+    for g, r in zip(got, ref):
+        _assert_same(g, r)
+    assert sum(_actors(client).values()) == 0

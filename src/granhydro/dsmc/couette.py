@@ -1512,6 +1512,24 @@ def _check_scheduler(scheduler: str | Any) -> None:
                              f"or a dask.distributed.Client, got {scheduler!r}")
 
 
+def _secede_if_task() -> bool:
+    """Leave the worker's thread pool (``dask.distributed.secede``) if called from a task on
+    a Dask worker; whether it did (then ``rejoin`` at the end)."""
+    distributed = dask_distributed()
+    try:
+        distributed.get_worker()
+        from distributed.worker import thread_state
+    except (ValueError, ImportError):
+        return False                     # not on a worker
+    if getattr(thread_state, "actor", False) or not hasattr(thread_state, "start_time"):
+        return False                     # an actor's call, or not a task: no pool slot
+    try:
+        distributed.secede()
+    except KeyError:                     # seceded already (e.g. in worker_client)
+        return False
+    return True
+
+
 class _ReplicaActor:
     """One lock-step replica on a Dask worker (a ``dask.distributed`` Actor of
     :class:`_DaskLockstepPool`): holds the :class:`CouetteDSMCRun` of ``spec`` (replica
@@ -1580,8 +1598,13 @@ class _DaskLockstepPool:
         self._client, self._opened = dask_client(scheduler)
         self._futures: list = []
         self._actors: list = []
+        self._seceded = False
         try:
             self.scheduler: str = self._client.scheduler.address
+            # called from a task (a sweep point on the same cluster): its thread leaves the
+            # worker's pool while the replicas run, else points that fill every thread wait
+            # for ever for a thread to create their actors in
+            self._seceded = _secede_if_task()
             addrs = sorted(self._client.scheduler_info(n_workers=-1)["workers"])
             tag = uuid.uuid4().hex[:8]
             for i, spec in enumerate(specs):
@@ -1640,9 +1663,14 @@ class _DaskLockstepPool:
         except Exception:                # noqa: BLE001 - the cluster is gone already
             pass
         finally:
-            if self._opened:
-                self._opened = False
-                self._client.close()
+            try:
+                if self._opened:
+                    self._opened = False
+                    self._client.close()
+            finally:
+                if self._seceded:
+                    self._seceded = False
+                    dask_distributed().rejoin()
 
     def __enter__(self) -> "_DaskLockstepPool":
         return self
