@@ -69,13 +69,13 @@ import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import numpy as np
 
 from .. import units
-from ..errors import GranhydroError, NoSteadyStateError, ParameterError, check_range
+from ..cluster import check_scheduler, dask_client, dask_distributed
+from ..errors import NoSteadyStateError, ParameterError, check_range
 from ..geometry import BC_MAXWELL, BC_PERIODIC, BC_SPECULAR
 from ..levels import get_level
 from ..kinetics.enskog_sources import g0_carnahan_starling
@@ -1443,73 +1443,9 @@ def _remote_error(d: dict) -> BaseException:
     return exc
 
 
-#: extra that brings dask.distributed (pyproject.toml)
-DASK_EXTRA = 'pip install "granhydro[sweep]"'
-#: seconds to wait for a Dask scheduler given by address
-DASK_CONNECT_TIMEOUT = "20s"
 # the replicas' few-blocks warnings are judged on the combination; warning filters are
 # process-wide, so actors sharing a worker process take turns in changing them
 _ACTOR_WARN_LOCK = threading.Lock()
-
-
-def dask_distributed(purpose: str = "DSMC replicas on a Dask scheduler") -> ModuleType:
-    """The ``dask.distributed`` module, or a :class:`GranhydroError` saying that ``purpose``
-    needs it and naming the extra to install (:data:`DASK_EXTRA`)."""
-    try:
-        import dask.distributed as distributed
-    except ImportError:
-        raise GranhydroError(f"{purpose} needs Dask: {DASK_EXTRA}") from None
-    return distributed
-
-
-def dask_client(scheduler: str | Any, purpose: str = "DSMC replicas on a Dask scheduler"
-                ) -> tuple[Any, bool]:
-    """A ``dask.distributed.Client`` for ``scheduler`` and whether the caller opened it.
-
-    Parameters
-    ----------
-    scheduler : str or dask.distributed.Client
-        A scheduler address (``"tcp://host:port"``): a new client is connected to it (not
-        made the default client; waits at most :data:`DASK_CONNECT_TIMEOUT`), which the
-        caller closes.  A client: used as it is, and left open.
-    purpose : str
-        What needs Dask, for the error messages.
-
-    Returns
-    -------
-    client : dask.distributed.Client
-    opened : bool
-        ``True`` if the client was opened here (the caller closes it).
-
-    Raises
-    ------
-    GranhydroError
-        Dask is not installed (the message names :data:`DASK_EXTRA`), or the scheduler
-        cannot be reached.
-    ParameterError
-        ``scheduler`` is neither an address nor a client.
-    """
-    distributed = dask_distributed(purpose)
-    _check_scheduler(scheduler)
-    if isinstance(scheduler, distributed.Client):
-        return scheduler, False
-    try:
-        return distributed.Client(scheduler, timeout=DASK_CONNECT_TIMEOUT,
-                                  set_as_default=False), True
-    except OSError as exc:
-        raise GranhydroError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
-
-
-def _check_scheduler(scheduler: str | Any) -> None:
-    """Raise :class:`ParameterError` unless ``scheduler`` is a non-empty string or a
-    ``dask.distributed.Client`` (Dask is imported only for a value that is not a string)."""
-    if isinstance(scheduler, str):
-        ok = bool(scheduler.strip())
-    else:
-        ok = isinstance(scheduler, dask_distributed().Client)
-    if not ok:
-        raise ParameterError("scheduler must be a Dask scheduler address (\"tcp://host:port\") "
-                             f"or a dask.distributed.Client, got {scheduler!r}")
 
 
 def _secede_if_task() -> bool:
@@ -1724,7 +1660,7 @@ def run_replicas(e: float, St: float, phi: float, H: float, n_cells: int, *,
     if on_unsteady not in ("raise", "return"):
         raise ParameterError(f"on_unsteady must be 'raise' or 'return', got {on_unsteady!r}")
     if scheduler is not None:
-        _check_scheduler(scheduler)
+        check_scheduler(scheduler)
     args = (e, St, phi, H, n_cells)
     if k == 1:
         return run_couette(*args, seed=seed, target_error=target_error,

@@ -82,7 +82,7 @@ def _append_journal(path: Path, rec: dict) -> None:
 
 def _client(scheduler: str | None, workers: int | None, processes: bool):
     # shared with the DSMC replicas (the same import check and connection)
-    from ..dsmc.couette import dask_client, dask_distributed
+    from ..cluster import dask_client, dask_distributed
 
     if scheduler:
         return dask_client(scheduler, "granhydro sweep")[0], None
