@@ -263,3 +263,40 @@ def coupling_principal_part(u, e, which: str, g0: float = 1.0, kflux=None):
     S[3, 7] = S[4, 5] = S[5, 8] = S[6, 4] = kPR * base / T   # P_xx, P_yy, P_zz, P_xy
     S[7, 9] = S[8, 6] = 0.5 * kqY * base / T                 # q_x, q_y
     return S, N
+
+
+#: the split variants of R14's kurtosis flux (analysis kernels of levels/regularised.py):
+#: name -> generated kernel, or None for the two built here ("zero", "alpha2_dT_x<c>")
+FLUX_PARTS = {"R14": None, "noneq": "kurtosis_flux_nonequilibrium", "zero": None,
+              "no_alpha2_dT": "kurtosis_flux_no_alpha2_dT", "no_Pi_dT": "kurtosis_flux_no_Pi_dT"}
+
+
+def install_flux_part(K, RG, variant: str) -> bool:
+    """Swap ``K.kurtosis_flux`` (``granhydro.couette.kernels``) for a split variant of R14's
+    kurtosis flux (:data:`FLUX_PARTS`, or ``alpha2_dT_x<c>``: its alpha2 d theta term times
+    c), before anything is compiled; returns False if ``variant`` is not one of them.  Each
+    variant needs its own ``NUMBA_CACHE_DIR``."""
+    from numba import njit
+
+    if variant.startswith("alpha2_dT_x"):
+        c = float(variant[len("alpha2_dT_x"):])
+        full, rest = RG.kurtosis_flux, RG.kurtosis_flux_no_alpha2_dT
+
+        @njit
+        def _scaled(u, du, e, sigma, m, g0):
+            y0 = rest(u, du, e, sigma, m, g0)
+            return y0 + c * (full(u, du, e, sigma, m, g0) - y0)
+
+        K.kurtosis_flux = _scaled
+        return True
+    if variant not in FLUX_PARTS:
+        return False
+    if FLUX_PARTS[variant]:
+        K.kurtosis_flux = getattr(RG, FLUX_PARTS[variant])
+    elif variant == "zero":
+        @njit
+        def _zero(u, du, e, sigma, m, g0):
+            return 0.0
+
+        K.kurtosis_flux = _zero
+    return True

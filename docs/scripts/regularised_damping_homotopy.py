@@ -29,18 +29,8 @@ import _yform_variants as YV
 args = sys.argv[1:]
 variant = args[0] if args and not args[0].startswith("--") else "R14"
 N = int(args[args.index("--N") + 1]) if "--N" in args else 500
-VARIANTS = {"R14": None, "noneq": "kurtosis_flux_nonequilibrium", "zero": None,
-            "no_alpha2_dT": "kurtosis_flux_no_alpha2_dT", "no_Pi_dT": "kurtosis_flux_no_Pi_dT"}
-if variant.startswith("alpha2_dT_x"):
-    # R14's flux with its alpha2 d T term scaled by c (the kernels are linear in it)
-    from numba import njit
-    c = float(variant[len("alpha2_dT_x"):])
-    full, rest = RG.kurtosis_flux, RG.kurtosis_flux_no_alpha2_dT
-    @njit
-    def _scaled(u, du, e, sigma, m, g0):
-        y0 = rest(u, du, e, sigma, m, g0)
-        return y0 + c * (full(u, du, e, sigma, m, g0) - y0)
-    K.kurtosis_flux = _scaled
+if YV.install_flux_part(K, RG, variant):
+    pass
 elif variant in YV.HOMOGENEOUS:
     from granhydro.case import load_case as _load
     _case = _load(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
@@ -54,16 +44,9 @@ elif variant in YV.COUPLINGS:
     print(variant, "kappa_PR, kappa_qY, rate factors of R, Y:",
           " ".join(f"{x:.5f}" for x in YV.coupling_coefficients(_case.model.e, variant)),
           flush=True)
-elif variant not in VARIANTS:
-    raise SystemExit(f"unknown variant {variant!r}; expected one of {sorted(VARIANTS)}")
-if VARIANTS.get(variant):
-    K.kurtosis_flux = getattr(RG, VARIANTS[variant])
-elif variant == "zero":
-    from numba import njit
-    @njit
-    def _zero(u, du, e, sigma, m, g0):
-        return 0.0
-    K.kurtosis_flux = _zero
+else:
+    raise SystemExit(f"unknown variant {variant!r}; expected one of {sorted(YV.FLUX_PARTS)}, "
+                     "alpha2_dT_x<c> or a derived alternative of _yform_variants.py")
 from granhydro.case import load_case
 from granhydro.couette.drivers import steady_state
 from granhydro.couette.newton import newton_steady

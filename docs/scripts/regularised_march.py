@@ -2,6 +2,8 @@
 
     PYTHONPATH=src python docs/scripts/regularised_march.py [--strain 2.5 --chunks 5
         --N 500 --levels G14 R14 --solver imex|implicit --damped]
+    NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_march.py \
+        --levels R14 --variant VARIANT ...
 
 The main case (cases/couette_suspension.toml) on N = 500 (dy = 0.04 lambda) with the
 central scheme.  The reference is the steady state of the *time-marching* discretisation
@@ -12,7 +14,10 @@ shown).  Prints the largest relative distance from the reference over P and q an
 residual after every chunk.  ``--solver implicit`` marches with the fully linearly implicit
 ROS2 (:mod:`granhydro.couette.implicit`, no diffusion step limit), so long strains are
 affordable; ``--damped`` takes the damped steady state as the reference without trying the
-undamped Newton solve.  (The steady solver's own state, damped at the grid scale, and
+undamped Newton solve.  ``--variant`` marches R14 with a split variant of its kurtosis flux
+(``zero``, ``noneq``, ``no_alpha2_dT``, ``no_Pi_dT``, ``alpha2_dT_x<c>``:
+``docs/scripts/_yform_variants.py``, ``install_flux_part``; analysis only, each in its own
+numba cache directory).  (The steady solver's own state, damped at the grid scale, and
 the MC scheme's steady state differ from the undamped scheme's by a discretisation error of
 the size of the perturbation, so they would not show whether the march converges.)
 """
@@ -22,6 +27,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -84,6 +90,17 @@ def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3,
 
 def main() -> None:
     warnings.simplefilter("ignore", RuntimeWarning)
+    if "--variant" in sys.argv:   # before anything compiles the scheme's kernels
+        import granhydro.couette.kernels as K
+        import granhydro.levels._regularised_generated as RG
+
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import _yform_variants as YV
+
+        v = sys.argv[sys.argv.index("--variant") + 1]
+        if not YV.install_flux_part(K, RG, v):
+            raise SystemExit(f"unknown variant {v!r}: {sorted(YV.FLUX_PARTS)} or alpha2_dT_x<c>")
+        print(f"kurtosis flux variant: {v}", flush=True)
     ap = argparse.ArgumentParser()
     ap.add_argument("--strain", type=float, default=2.5)
     ap.add_argument("--chunks", type=int, default=5)
@@ -91,6 +108,7 @@ def main() -> None:
     ap.add_argument("--levels", nargs="+", default=["G14", "R14"])
     ap.add_argument("--solver", choices=("imex", "implicit"), default="imex")
     ap.add_argument("--damped", action="store_true")
+    ap.add_argument("--variant", default="R14")
     a = ap.parse_args()
     for level in a.levels:
         march(level, a.N, a.strain, a.chunks, solver=a.solver, damped=a.damped)
