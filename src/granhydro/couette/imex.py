@@ -126,21 +126,31 @@ ENSKOG_DIFFUSION_BOUND = 0.4
 
 
 @njit(cache=True, nogil=True)
+def enskog_speed_factor(V, g0, phi_rho=0.0):
+    """Largest factor ``1 + ENSKOG_SPEED_BOUND g0 rho`` by which the Enskog fluxes raise the
+    characteristic speeds (docs/enskog.md §6.1); with ``phi_rho > 0`` each cell's g0 is the
+    local one (:func:`granhydro.couette.enskog.g0_local` at ``phi_rho rho``)."""
+    fmax = 1.0
+    for i in range(V.shape[1]):
+        rho = V[0, i]
+        g = g0_local(phi_rho * rho) if phi_rho > 0.0 else g0
+        fmax = max(fmax, 1.0 + ENSKOG_SPEED_BOUND * g * rho)
+    return fmax
+
+
+@njit(cache=True, nogil=True)
 def enskog_dt(V, dy, g0, h_cfl, phi_rho=0.0):
     """Explicit step limit with the Enskog terms (docs/enskog.md §6.1; sigma = m = 1): the
-    CFL step ``h_cfl`` of the Boltzmann transport shortened by the speed factor
-    ``1 + ENSKOG_SPEED_BOUND g0 rho``, and at most ``DIFFUSION_NUMBER dy^2 / D_E``; with
-    ``phi_rho > 0`` each cell's g0 is the local one (:func:`granhydro.couette.enskog.g0_local`
-    at ``phi_rho rho``)."""
-    fmax = 1.0
+    CFL step ``h_cfl`` of the Boltzmann transport shortened by :func:`enskog_speed_factor`,
+    and at most ``DIFFUSION_NUMBER dy^2 / D_E``; with ``phi_rho > 0`` each cell's g0 is the
+    local one."""
     dmax = 0.0
     for i in range(V.shape[1]):
         rho = V[0, i]
         T = (V[3, i] + V[4, i] + V[5, i]) / (3.0 * rho)
         g = g0_local(phi_rho * rho) if phi_rho > 0.0 else g0
-        fmax = max(fmax, 1.0 + ENSKOG_SPEED_BOUND * g * rho)
         dmax = max(dmax, ENSKOG_DIFFUSION_BOUND * g * rho * np.sqrt(max(T, 1e-300)))
-    h = h_cfl / fmax
+    h = h_cfl / enskog_speed_factor(V, g0, phi_rho)
     if dmax > 0.0:
         h = min(h, DIFFUSION_NUMBER * dy * dy / dmax)
     return h

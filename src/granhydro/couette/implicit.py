@@ -35,7 +35,7 @@ import numpy as np
 from pde.solvers.base import SolverBase
 
 from ..errors import ValidityError
-from .imex import ENSKOG_SPEED_BOUND, _GAMMA, cfl_dt
+from .imex import _GAMMA, cfl_dt, enskog_speed_factor
 from .newton import band_solve, factor_bordered, jacobian_blocks
 from .state import check_validity, field_scales
 
@@ -55,7 +55,8 @@ MIN_STEP_FRACTION = 1e-3
 
 class WMatrix:
     """Factored ``W = I - g h J`` of the rate of ``scheme`` at ``V`` (the banded LU between
-    walls, a sparse LU in the periodic cell); :meth:`solve` gives ``W^-1 R``."""
+    walls, a sparse LU in the periodic cell); :meth:`solve` gives ``W^-1 R``; ``ok`` is
+    False if ``W`` is singular (the stepper then shortens the step)."""
 
     def __init__(self, scheme, V: np.ndarray, h: float, scale: np.ndarray):
         self.h = h
@@ -72,15 +73,16 @@ class WMatrix:
             from .newton import blocks_to_sparse
 
             W = sps.identity(nf * N, format="csc") - _GAMMA * h * blocks_to_sparse(Jb, True)
-            self._lu = spla.splu(W.tocsc())
+            try:
+                self._lu = spla.splu(W.tocsc())
+                self.ok = True
+            except RuntimeError:        # exactly singular
+                self.ok = False
             return
         # B = (diag I - J) D with diag = 1/(g h), D = 1: B = W/(g h)
         self.kl = self.ku = ((nd - 1) // 2 + 1) * nf - 1
-        self.AB, self.ipiv, ok = factor_bordered(Jb, 1.0 / (_GAMMA * h), np.ones(nf),
-                                                 np.zeros(0, dtype=np.int64))
-        if not ok:
-            raise ValidityError("the implicit step's matrix I - g h J is singular "
-                                f"(h = {h:.3g}); try a smaller run.cfl")
+        self.AB, self.ipiv, self.ok = factor_bordered(Jb, 1.0 / (_GAMMA * h), np.ones(nf),
+                                                      np.zeros(0, dtype=np.int64))
 
     def moved(self, V: np.ndarray) -> float:
         """Largest change of a field since the factorisation, in units of its scale."""
@@ -100,7 +102,8 @@ def implicit_step(scheme, V: np.ndarray, h: float, W: WMatrix) -> tuple[np.ndarr
     """One ROS2-W step of ``V`` (hybrid data) by ``h`` with the factored ``W``.
 
     Returns ``(V_new, status)``: status 0, or 1 (2) if the rate at ``V`` (at the stage state)
-    is not finite, 3 if the new state is not (4, set by the stepper: it left validity)."""
+    is not finite, 3 if the new state is not (set by the stepper: 4 it left validity, 5 ``W``
+    is singular)."""
     F = scheme.rate_data(V)
     if not np.all(np.isfinite(F)):
         return V, 1
@@ -120,11 +123,7 @@ def step_size(scheme, V: np.ndarray, cfl: float) -> float:
     m = scheme.model
     h = cfl_dt(V, m.dy, m.tag, cfl)
     if scheme.enskog_args is not None:
-        from .enskog import g0_local
-
-        g0, phi_rho = scheme.enskog_args[1], scheme.enskog_args[3]
-        g = np.array([g0_local(phi_rho * r) if phi_rho > 0.0 else g0 for r in V[0]])
-        h /= float(np.max(1.0 + ENSKOG_SPEED_BOUND * g * V[0]))
+        h /= enskog_speed_factor(V, scheme.enskog_args[1], scheme.enskog_args[3])
     return h
 
 
@@ -179,10 +178,13 @@ class ImplicitROS2Solver(SolverBase):
                                                           1e-300))
                     held.update(W=W, age=0)
                     info["factorisations"] += 1
-                Vn, status = implicit_step(scheme, V, h, W)
-                held["age"] += 1
-                if status == 0 and not _valid(pde, m, Vn):
-                    status = 4
+                if W.ok:
+                    Vn, status = implicit_step(scheme, V, h, W)
+                    held["age"] += 1
+                    if status == 0 and not _valid(pde, m, Vn):
+                        status = 4
+                else:                      # singular W: as a step that failed
+                    Vn, status = V, 5
                 if status:
                     # a linearised step too long for a fast transient (e.g. a hot wall
                     # switched on) can overshoot where the exact flow does not: halve it and
@@ -221,6 +223,9 @@ def _raise_invalid(pde, m, W: np.ndarray, t: float, status: int) -> None:
     check_validity(pde.primitive(W), m.fields, pde.y, t)
     R = pde.rate_data(W)
     bad = np.argwhere(~np.isfinite(R))
+    if status == 5:
+        raise ValidityError(f"the implicit step's matrix I - g h J is singular at t = {t:.6g} "
+                            "down to the shortest step", time=t)
     if status == 3 or not bad.size:
         raise ValidityError(f"the implicit step left finite states at t = {t:.6g}", time=t)
     i = int(bad[0][1])
