@@ -162,10 +162,10 @@ def test_bad_solver_parameters_are_named():
 
 
 def test_a_fast_transient_refactors_w_and_keeps_the_imex_accuracy():
-    """G10's start-up from the uniform state (main case, N = 40, 5 strains, 18 steps at CFL
-    0.4): the state moves by more than STATE_CHANGE per step, so W is refactored every step,
-    and the error against an IMEX march at CFL 0.0125 is no larger than IMEX's own at CFL 0.4
-    (a W kept for 10 steps regardless of the state gave 17 % here)."""
+    """G10's start-up from the uniform state (main case, N = 40, 5 strains at CFL 0.4): the
+    state moves by more than STATE_CHANGE per step, so W is refactored every step, and the
+    error against an IMEX march at CFL 0.0125 is no larger than IMEX's own at CFL 0.4 (a W
+    kept for 10 steps regardless of the state gave 17 % here)."""
     from granhydro.case import load_case
     from granhydro.couette.drivers import initial_primitive
     from pathlib import Path
@@ -176,7 +176,7 @@ def test_a_fast_transient_refactors_w_and_keeps_the_imex_accuracy():
     ref, _ = _march(m, U0, "imex", 5.0, cfl=0.0125)
     ex, _ = _march(m, U0, "imex", 5.0, cfl=0.4)
     im, info = _march(m, U0, "implicit", 5.0, cfl=0.4)
-    assert info["factorisations"] == info["steps"]
+    assert info["factorisations"] >= info["steps"]
     keep = [k for k in range(ref.shape[0]) if k != 2]     # u_y: no scale of its own
     assert _scaled(im[keep], ref[keep], ref[keep]) <= _scaled(ex[keep], ref[keep], ref[keep])
 
@@ -184,8 +184,8 @@ def test_a_fast_transient_refactors_w_and_keeps_the_imex_accuracy():
 def test_a_step_that_overshoots_a_hot_wall_start_is_halved_and_agrees_with_imex():
     """Dry R14 between Maxwell walls at T_w* = 1000 started at T* = 100 (N = 40): the first
     CFL-0.4 step of the linearised method overshoots to T <= 0 in the wall cell; halved, the
-    march goes on, and after 5 strains it converges to the IMEX march (diffusion-limited
-    steps) as its own step shrinks."""
+    march goes on, and after 5 strains it agrees with the IMEX march (diffusion-limited
+    steps) to within its error control, at CFL 0.4 and 0.1."""
     from pathlib import Path
 
     from granhydro.case import load_case
@@ -201,8 +201,9 @@ def test_a_step_that_overshoots_a_hot_wall_start_is_halved_and_agrees_with_imex(
     im1, _ = _march(m, U0, "implicit", 5.0, cfl=0.1)
     keep = [k for k in range(ex.shape[0]) if k != 2]
     e4, e1 = (_scaled(x[keep], ex[keep], ex[keep]) for x in (im, im1))
-    # measured 3.8 % and 0.67 % (the IMEX reference itself moves by 0.19 % from CFL 0.4 to 0.05)
-    assert e1 < 0.01 and e1 < e4 / 3.0
+    # measured 0.89 % and 0.31 % (without the error control 3.8 % at CFL 0.4; the IMEX
+    # reference itself moves by 0.19 % from CFL 0.4 to 0.05)
+    assert e4 < 0.015 and e1 < 0.01
 
 
 def test_a_state_that_leaves_validity_is_reported_where_and_when(tmp_path, capsys):
@@ -224,3 +225,55 @@ def test_a_state_that_leaves_validity_is_reported_where_and_when(tmp_path, capsy
     assert 0.25 < float(hit.group(2)) <= 0.3
     assert load_run(out).attrs["status"] == "failed"
 
+
+
+def _failure_time(model, U0, solver, t_end, **kw) -> float | None:
+    import re
+
+    from granhydro.errors import ValidityError
+
+    try:
+        _march(model, U0, solver, t_end, **kw)
+    except ValidityError as exc:
+        return float(re.search(r"t = ([\d.]+)", str(exc)).group(1))
+    return None
+
+
+def test_the_error_control_follows_a_fast_runaway_at_the_cfl_step():
+    """R14 from the uniform start on N = 300 (0.067 lambda): the wall cell's alpha2 runs away
+    at t ~ 7.2 and the state leaves validity.  At CFL 0.4 the error-controlled march stops
+    within 0.05 strain of the march at CFL 0.1 (without the error control the CFL-0.4 step
+    damped the runaway: alpha2 saturated at ~18 and the march went on to t = 38)."""
+    from pathlib import Path
+
+    from granhydro.case import load_case
+    from granhydro.couette.drivers import initial_primitive
+
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
+    m = dataclasses.replace(case.model, level="R14", N=300)
+    U0 = initial_primitive(m, case.T_star)
+    t_ref = _failure_time(m, U0, "implicit", 8.0, cfl=0.1)
+    t_imp = _failure_time(m, U0, "implicit", 8.0, cfl=0.4)
+    assert t_ref is not None and 7.0 < t_ref < 7.5
+    assert t_imp is not None and abs(t_imp - t_ref) < 0.05
+
+
+@pytest.mark.slow
+def test_the_error_control_follows_a_fast_runaway_instead_of_damping_it():
+    """R14 from the uniform start on N = 300 (0.067 lambda): the wall cell's alpha2 runs away
+    at t ~ 7.2 and the state leaves validity, as the IMEX march (explicit transport, small
+    steps) finds at t = 7.23-7.25.  Without the embedded error control the CFL-0.4 implicit
+    step damped the runaway (alpha2 saturated at ~18, no failure); with it the march stops
+    within 0.05 strain of IMEX's time (slow: IMEX needs 40 s here)."""
+    from pathlib import Path
+
+    from granhydro.case import load_case
+    from granhydro.couette.drivers import initial_primitive
+
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / "couette_suspension.toml")
+    m = dataclasses.replace(case.model, level="R14", N=300)
+    U0 = initial_primitive(m, case.T_star)
+    t_imex = _failure_time(m, U0, "imex", 8.0)
+    t_imp = _failure_time(m, U0, "implicit", 8.0, cfl=0.4)
+    assert t_imex is not None and 7.0 < t_imex < 7.5
+    assert t_imp is not None and abs(t_imp - t_imex) < 0.05

@@ -51,6 +51,8 @@ STATE_CHANGE = 0.01
 #: a step that leaves validity is halved down to this fraction of the CFL step; below it the
 #: state's loss of validity is reported
 MIN_STEP_FRACTION = 1e-3
+#: local error tolerance of a step (embedded first-order estimate, :func:`error_norm`)
+RTOL = 1e-3
 
 
 class WMatrix:
@@ -98,23 +100,33 @@ class WMatrix:
         return b.reshape(N, nf).T / (_GAMMA * self.h)
 
 
-def implicit_step(scheme, V: np.ndarray, h: float, W: WMatrix) -> tuple[np.ndarray, int]:
+def implicit_step(scheme, V: np.ndarray, h: float, W: WMatrix
+                  ) -> tuple[np.ndarray, int, np.ndarray | None]:
     """One ROS2-W step of ``V`` (hybrid data) by ``h`` with the factored ``W``.
 
-    Returns ``(V_new, status)``: status 0, or 1 (2) if the rate at ``V`` (at the stage state)
+    Returns ``(V_new, status, E)``: ``E = h (k1 + k2)/2`` the difference to the embedded
+    first-order solution ``V + h k1`` (the local error estimate); status 0, or 1 (2) if the rate at ``V`` (at the stage state)
     is not finite, 3 if the new state is not (set by the stepper: 4 it left validity, 5 ``W``
     is singular)."""
     F = scheme.rate_data(V)
     if not np.all(np.isfinite(F)):
-        return V, 1
+        return V, 1, None
     k1 = W.solve(F)
     Vs = V + h * k1
     F = scheme.rate_data(Vs)
     if not np.all(np.isfinite(F)):
-        return Vs, 2
+        return Vs, 2, None
     k2 = W.solve(F - 2.0 * k1)
     Vn = V + 0.5 * h * (3.0 * k1 + k2)
-    return Vn, (0 if np.all(np.isfinite(Vn)) else 3)
+    # minus the embedded first-order solution V + h k1
+    E = 0.5 * h * (k1 + k2)
+    return Vn, (0 if np.all(np.isfinite(Vn)) else 3), E
+
+
+def error_norm(E: np.ndarray, V: np.ndarray, scale: np.ndarray, rtol: float) -> float:
+    """``max |E| / (rtol (|V| + scale))`` over fields and cells: the local error estimate
+    ``E`` of a step relative to the tolerance (accept at <= 1)."""
+    return float(np.max(np.abs(E) / (rtol * (np.abs(V) + scale[:, None]))))
 
 
 def step_size(scheme, V: np.ndarray, cfl: float) -> float:
@@ -139,20 +151,27 @@ class ImplicitROS2Solver(SolverBase):
         Most steps between refactorisations of ``W`` (also refactored when the step changed
         by more than :data:`STEP_CHANGE` or the state by more than :data:`STATE_CHANGE`), >= 1.
     fixed_dt : float, optional
-        A constant step (reduced time) instead of the CFL step (convergence studies).
+        A constant step (reduced time) instead of the CFL step (convergence studies; no
+        error control).
+    rtol : float
+        Local error tolerance, relative to ``|V| + scale`` per field and cell, of the
+        embedded estimate (:func:`error_norm`); a step above it is shortened.
     """
 
     name = "granhydro-implicit"
 
     def __init__(self, pde, *, cfl: float = 0.4, refresh: int = REFRESH_STEPS,
-                 fixed_dt: float | None = None, backend: str = "numpy"):
+                 fixed_dt: float | None = None, rtol: float = RTOL, backend: str = "numpy"):
         super().__init__(pde, backend=backend)
         if not (cfl > 0.0 and math.isfinite(cfl)):
             raise ValueError(f"cfl = {cfl!r} must be a finite number > 0")
         if int(refresh) != refresh or refresh < 1:
             raise ValueError(f"refresh = {refresh!r} must be an integer >= 1")
+        if not (0.0 < rtol < 1.0):
+            raise ValueError(f"rtol = {rtol!r} must lie in (0, 1)")
         self.cfl, self.refresh, self.fixed_dt = float(cfl), int(refresh), fixed_dt
-        self.info.update(cfl=self.cfl, refresh=self.refresh, factorisations=0)
+        self.rtol = float(rtol)
+        self.info.update(cfl=self.cfl, refresh=self.refresh, rtol=self.rtol, factorisations=0)
 
     def make_stepper(self, state, dt=None):
         pde = self.pde
@@ -160,7 +179,7 @@ class ImplicitROS2Solver(SolverBase):
         scheme = pde.scheme
         info = self.info
         info.update(dt_adaptive=self.fixed_dt is None, steps=0, stochastic=False,
-                    dt=float("nan"), rejected=0)
+                    dt=float("nan"), rejected=0, rejected_error=0)
         G = m.gamma_dot
         held: dict = {}
 
@@ -179,12 +198,12 @@ class ImplicitROS2Solver(SolverBase):
                     held.update(W=W, age=0)
                     info["factorisations"] += 1
                 if W.ok:
-                    Vn, status = implicit_step(scheme, V, h, W)
+                    Vn, status, E = implicit_step(scheme, V, h, W)
                     held["age"] += 1
                     if status == 0 and not _valid(pde, m, Vn):
                         status = 4
                 else:                      # singular W: as a step that failed
-                    Vn, status = V, 5
+                    Vn, status, E = V, 5, None
                 if status:
                     # a linearised step too long for a fast transient (e.g. a hot wall
                     # switched on) can overshoot where the exact flow does not: halve it and
@@ -195,8 +214,17 @@ class ImplicitROS2Solver(SolverBase):
                     held.update(cap=0.5 * h, W=None)
                     info["rejected"] += 1
                     continue
-                if "cap" in held:   # grow back to the CFL step after a rejection
-                    held["cap"] = 2.0 * held["cap"]
+                if self.fixed_dt is None:
+                    # the embedded first-order solution V + h k1 measures the local error:
+                    # without it an L-stable step much longer than a fast event's time (a
+                    # runaway of alpha2 in a cold wall cell) would damp the event, a
+                    # different trajectory (docs/regularised.md §5)
+                    err = error_norm(E, V, W.scale, self.rtol)
+                    if err > 1.0 and h > MIN_STEP_FRACTION * h0:
+                        held["cap"] = h * max(0.2, 0.9 / math.sqrt(err))
+                        info["rejected_error"] += 1
+                        continue
+                    held["cap"] = h * min(2.0, 0.9 / math.sqrt(max(err, 1e-12)))
                     if held["cap"] >= h0:
                         del held["cap"]
                 V[...] = Vn
