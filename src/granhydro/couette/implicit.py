@@ -19,7 +19,10 @@ little (:data:`STATE_CHANGE`, :data:`STEP_CHANGE`, at most :data:`REFRESH_STEPS`
 second order for any ``J``, so a kept factorisation costs accuracy only through the error
 constant, not the order; with the exact ``J`` the method is L-stable, so the diffusion no
 longer limits the step: ``h = cfl dy / max speed`` alone (a Courant number above 1 is stable
-for the linear part as well, but the waves are then resolved less accurately).
+for the linear part as well, but the waves are then resolved less accurately), shortened where
+the embedded first-order solution ``V + h k1`` says the local error exceeds :data:`RTOL`:
+an L-stable step much longer than a fast event damps it (R14's wall-cell runaway of alpha2
+from the uniform start on fine grids went unnoticed without the control).
 
 What it does *not* do: it does not make an ill-posed system well posed.  The growth rates of
 the semi-discrete system are the same whatever the time stepper; G13/G14's time marching is
