@@ -1,7 +1,7 @@
 """Time marching of R14 and G14 on a 0.04 lambda grid (docs/regularised.md §5).
 
     PYTHONPATH=src python docs/scripts/regularised_march.py [--strain 2.5 --chunks 5
-        --N 500 --levels G14 R14 --solver imex|implicit --damped]
+        --N 500 --levels G14 R14 --solver imex|implicit --damped --limiter central|mc]
     NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_march.py \
         --levels R14 --variant VARIANT ...
 
@@ -44,9 +44,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3,
-          solver: str = "imex", damped: bool = False) -> None:
+          solver: str = "imex", damped: bool = False, limiter: str = "central") -> None:
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
-    m = dataclasses.replace(case.model, level=level, N=N, limiter="central")
+    m = dataclasses.replace(case.model, level=level, N=N, limiter=limiter)
     t0 = time.time()
     Ud = steady_state(m, T_star=case.T_star).state
     try:
@@ -109,9 +109,11 @@ def main() -> None:
     ap.add_argument("--solver", choices=("imex", "implicit"), default="imex")
     ap.add_argument("--damped", action="store_true")
     ap.add_argument("--variant", default="R14")
+    ap.add_argument("--limiter", default="central", choices=("central", "mc", "minmod"))
     a = ap.parse_args()
     for level in a.levels:
-        march(level, a.N, a.strain, a.chunks, solver=a.solver, damped=a.damped)
+        march(level, a.N, a.strain, a.chunks, solver=a.solver, damped=a.damped,
+              limiter=a.limiter)
 
 
 if __name__ == "__main__":
