@@ -121,3 +121,16 @@ def a1(e):
 def vne(e):
     """van Noije & Ernst (1998) linear kurtosis of the homogeneous cooling state."""
     return 16 * (1 - e) * (1 - 2 * e * e) / (81 - 17 * e + 30 * e * e * (1 - e))
+
+
+def perturb_stress_heat(U0: np.ndarray, amp: float, rng: np.random.Generator,
+                        smooth=None) -> np.ndarray:
+    """``U0`` (primitive, Grad-14 layout) with P and q perturbed by ``amp`` times their size
+    (P component-wise, q by its largest magnitude): cell noise ``uniform(-1, 1)``, plus
+    ``smooth(k)`` (an array over the cells, e.g. a sine) if given."""
+    U = U0.copy()
+    for k in range(3, 9):
+        sc = np.max(np.abs(U0[k])) if k >= 6 else U0[k]
+        shape = rng.uniform(-1, 1, U0.shape[1]) + (smooth(k) if smooth is not None else 0.0)
+        U[k] = U0[k] + amp * sc * shape
+    return U

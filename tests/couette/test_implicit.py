@@ -22,6 +22,7 @@ from granhydro.couette.imex import diffusion_dt
 from granhydro.couette.model import CouetteModel
 from granhydro.couette.newton import newton_steady
 from granhydro.couette.pde import CouettePDE
+from tests.references import perturb_stress_heat
 
 
 def _channel(level: str = "R14", N: int = 40) -> CouetteModel:
@@ -43,11 +44,16 @@ def _perturbed(model: CouetteModel, amp: float = 1e-3, seed: int = 3,
     U = newton_steady(model, Ud, tolerance=1e-11, dtau0=1e8, damping=(0.0, 0.0)).state
     y = CouettePDE(model).y
     r = np.random.default_rng(seed)
+
+    def smooth(k):
+        return np.sin(2 * math.pi * y / model.H + k)
+
+    if noise:
+        return U, perturb_stress_heat(U, amp, r, smooth)
     U0 = U.copy()
     for k in range(3, 9):
         sc = np.max(np.abs(U[k])) if k >= 6 else U[k]
-        U0[k] = U[k] + amp * sc * (np.sin(2 * math.pi * y / model.H + k)
-                                   + (r.uniform(-1, 1, y.size) if noise else 0.0))
+        U0[k] = U[k] + amp * sc * smooth(k)
     return U, U0
 
 
@@ -110,11 +116,7 @@ def test_stable_far_beyond_the_explicit_diffusion_limit_in_the_periodic_cell():
     march with its own steps does, and land on the same state (to the time-stepping error)."""
     m = S.lees_edwards_model("R14", "second", 0.9, 10.0, 0.01, "mc", 0.04, N=48)
     U0 = S.discrete_steady_state(m)
-    r = np.random.default_rng(5)
-    U = U0.copy()
-    for k in range(3, 9):
-        sc = np.max(np.abs(U0[k])) if k >= 6 else U0[k]
-        U[k] = U0[k] + 1e-4 * sc * r.uniform(-1, 1, U0.shape[1])
+    U = perturb_stress_heat(U0, 1e-4, np.random.default_rng(5))
     pde = CouettePDE(m)
     h = 40.0 * diffusion_dt(pde.scheme.hybrid(U), m.dy, m.e, 1.0, 1.0, m.g0)
     Vi, info = _march(m, U, "implicit", 0.5, fixed_dt=h)

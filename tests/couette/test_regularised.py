@@ -19,6 +19,7 @@ from granhydro.couette import stability as S
 from granhydro.couette.model import CouetteModel
 from granhydro.couette.pde import CouettePDE
 from granhydro.homogeneous import steady_shear
+from tests.references import perturb_stress_heat
 
 INF = math.inf
 
@@ -193,11 +194,7 @@ def test_time_marching_on_a_fine_grid_decays_for_r14_and_grows_for_g14():
     for level in ("G14", "R14"):
         m = S.lees_edwards_model(level, "second", 0.9, 10.0, 0.01, "mc", 0.04, N=64)
         U0 = S.discrete_steady_state(m)
-        r = np.random.default_rng(11)
-        U = U0.copy()
-        for k in range(3, 9):
-            sc = np.max(np.abs(U0[k])) if k >= 6 else U0[k]
-            U[k] = U0[k] + 1e-4 * sc * r.uniform(-1, 1, U0.shape[1])
+        U = perturb_stress_heat(U0, 1e-4, np.random.default_rng(11))
         d0 = max(np.max(np.abs(U[k] - U0[k])) for k in range(3, 9))
         res = time_march(m, t_end=1.0, U0=U, solver="imex", interval=1.0, tolerance=1e-15)
         out[level] = max(np.max(np.abs(res.state[k] - U0[k])) for k in range(3, 9)) / d0

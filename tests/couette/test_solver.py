@@ -14,7 +14,7 @@ from granhydro.couette.model import CouetteModel
 from granhydro.couette.pde import CouettePDE
 from granhydro.couette.drivers import time_march as run
 from granhydro.couette.state import check_validity, initial_primitive
-from tests.references import CASES
+from tests.references import CASES, perturb_stress_heat
 from granhydro.errors import CaseFileError, ParameterError, ValidityError
 from granhydro.homogeneous import steady_shear
 from granhydro.results import load_run
@@ -321,11 +321,7 @@ def test_a_march_that_leaves_its_steady_state_says_so():
 
     m = S.lees_edwards_model("G14", "second", 0.9, 10.0, 0.01, "mc", 0.04, N=64)
     U0 = S.discrete_steady_state(m)
-    r = np.random.default_rng(2)
-    U = U0.copy()
-    for k in range(3, 9):
-        sc = np.max(np.abs(U0[k])) if k >= 6 else U0[k]
-        U[k] = U0[k] + 1e-7 * sc * r.uniform(-1, 1, U0.shape[1])
+    U = perturb_stress_heat(U0, 1e-7, np.random.default_rng(2))
     with pytest.warns(RuntimeWarning, match="leaves the steady state"):
         res = time_march(m, t_end=2.5, U0=U, solver="imex", interval=0.05, tolerance=1e-15)
     assert "leaves the steady state" in res.stop_reason

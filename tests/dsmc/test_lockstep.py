@@ -132,7 +132,7 @@ def test_lockstep_target_stops_at_the_first_chunk_that_meets_it():
     assert d["replica_t_average"] == [last["t_average"]] * 2 == [r.params["t_average"]] * 2
     ts = [c["t_average"] for c in hist]
     for t0, t1 in zip(ts, ts[1:]):
-        assert 1.1 * t0 - 1e-9 <= t1 <= 2.0 * t0 + 0.1 + 1e-9
+        assert t0 * 1.1 - 1e-9 <= t1 <= t0 * 2.0 + 0.1 + 1e-9
     assert chunks == hist
     _assert_same(r, res)
     assert multiprocessing.active_children() == []
