@@ -1,7 +1,7 @@
 """Time marching of R14 and G14 on a 0.04 lambda grid (docs/regularised.md §5).
 
     PYTHONPATH=src python docs/scripts/regularised_march.py [--strain 2.5 --chunks 5
-        --N 500 --levels G14 R14 --solver imex|implicit --damped --limiter central|mc]
+        --N 500 --levels G14 R14 --solver imex|implicit --damped --limiter central|mc --cfl 0.4]
     NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_march.py \
         --levels R14 --variant VARIANT ...
 
@@ -44,7 +44,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3,
-          solver: str = "imex", damped: bool = False, limiter: str = "central") -> None:
+          solver: str = "imex", damped: bool = False, limiter: str = "central",
+          cfl: float = 0.4) -> None:
     case = load_case(ROOT / "cases" / "couette_suspension.toml")
     m = dataclasses.replace(case.model, level=level, N=N, limiter=limiter)
     t0 = time.time()
@@ -72,13 +73,14 @@ def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3,
     U = U0
     for c in range(chunks):
         try:
-            r = time_march(m, t_end=strain / chunks, U0=U, solver=solver,
+            r = time_march(m, t_end=strain / chunks, U0=U, solver=solver, cfl=cfl,
                            interval=strain / chunks, tolerance=1e-14)
         except GranhydroError as exc:
             print(f"  failed in strain chunk {c + 1}, after {time.time() - t0:.0f} s: {exc}")
             return
         change = max(np.max(np.abs(r.state[k] - U[k])) / np.max(np.abs(U[k]))
                      for k in range(3, 9))
+        last_change = r.state - U
         U = r.state
         c0 = U[3:6, N // 2 - 1:N // 2 + 1].sum(axis=0) / (3 * U[0, N // 2 - 1:N // 2 + 1])
         T_c = float(np.mean(c0)) / (m.gamma_dot * m.gamma_dot / 4.0)
@@ -86,6 +88,21 @@ def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3,
               f"{r.residual:.3g}, change over the chunk {change:.3g}, centre T* {T_c:.2f}, "
               f"{r.n_rhs} rate evaluations, "
               f"{time.time() - t0:.0f} s", flush=True)
+    print("  where the last chunk's change lives:")
+    mode_report(m.fields, last_change, U)
+
+
+def mode_report(fields, dU: np.ndarray, U: np.ndarray) -> None:
+    """Where the last chunk's change lives: per field its largest change relative to the
+    field's size and the cells where it exceeds half of that."""
+    for k, name in enumerate(fields):
+        sc = np.max(np.abs(U[k]))
+        if sc == 0.0 or name == "u_y":
+            continue
+        a = np.abs(dU[k]) / sc
+        big = np.nonzero(a >= 0.5 * a.max())[0]
+        print(f"    {name}: largest relative change {a.max():.2g}, above half of it in cells "
+              f"{big.min()}-{big.max()} of {U.shape[1]}")
 
 
 def main() -> None:
@@ -110,10 +127,11 @@ def main() -> None:
     ap.add_argument("--damped", action="store_true")
     ap.add_argument("--variant", default="R14")
     ap.add_argument("--limiter", default="central", choices=("central", "mc", "minmod"))
+    ap.add_argument("--cfl", type=float, default=0.4)
     a = ap.parse_args()
     for level in a.levels:
         march(level, a.N, a.strain, a.chunks, solver=a.solver, damped=a.damped,
-              limiter=a.limiter)
+              limiter=a.limiter, cfl=a.cfl)
 
 
 if __name__ == "__main__":
