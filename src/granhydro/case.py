@@ -52,6 +52,8 @@ A case file selects the scene and nothing more than it needs::
     tolerance = 1e-8        # steady residual (per 1/gamma_dot) at which the run stops
     refinement_check = true # steady solver: stop when the solution stops converging under
                             # grid refinement (granhydro.couette.refinement)
+    spectrum_check = true   # time marching between walls: refuse a grid whose steady state
+                            # is linearly unstable (granhydro.couette.stability.spectrum)
 
     [output]
     file = "runs/couette_suspension.h5"   # relative to the case file's folder
@@ -109,7 +111,8 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
               "regularised": ((str,), "grad")},
     "initial": {"T_star": (_NUM, 100.0)},
     "run": {"solver": ((str,), "auto"), "t_end": (_NUM, 500.0), "interval": (_NUM, 5.0),
-            "tolerance": (_NUM, 1e-8), "refinement_check": ((bool,), True)},
+            "tolerance": (_NUM, 1e-8), "refinement_check": ((bool,), True),
+            "spectrum_check": ((bool,), True)},
     "output": {"file": ((str,), None)},
     "solver": {"method": ((str,), "moments")},
     "dsmc": {"n_particles": ((int,), 20000), "dt": (_NUM, 0.02), "t_transient": (_NUM, 200.0),
@@ -143,6 +146,7 @@ class Case:
     auto: bool = False         # model.level = "auto": the level is chosen by accuracy
     accuracy: float = 0.02     # model.accuracy (granhydro.auto_level)
     refinement_check: bool = True   # run.refinement_check (granhydro.couette.refinement)
+    spectrum_check: bool = True     # run.spectrum_check (granhydro.couette.stability.spectrum)
 
     overrides: dict = dataclasses.field(default_factory=dict)
 
@@ -401,7 +405,8 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
                 interval=float(run["interval"]), tolerance=float(run["tolerance"]),
                 output=out_path, source=source, raw=raw, method=method, dsmc=dict(c["dsmc"]),
                 solver=run["solver"], auto=auto, accuracy=accuracy,
-                refinement_check=run["refinement_check"])
+                refinement_check=run["refinement_check"],
+                spectrum_check=run["spectrum_check"])
     if auto:
         check_case(case)
     return case

@@ -457,12 +457,43 @@ def check_memory(model: CouetteModel, solver: str) -> None:
         require_memory(need, f"the {solver} solver", "N", model.N, limit=lo)
 
 
+def check_march_spectrum(model: CouetteModel, T_star: float) -> None:
+    """Before time marching a level that is not hyperbolic in shear between walls: refuse a
+    grid whose steady state (the steady pipeline's, computed here) has a growing mode
+    (:func:`granhydro.couette.stability.spectrum.check_steady_spectrum`), which the
+    uniform-shear grid check cannot see (docs/regularised.md §5).
+
+    Only for differentiable schemes (``central``, ``none``): the limiters of ``minmod`` and
+    ``mc`` have no linearisation at the channel's extrema, where the finite-difference
+    Jacobian then shows modes a march does not have (measured: +0.33 gamma_dot in the 4
+    centre cells of R14's main case on N = 700 with ``mc``, while the march stays put), so
+    those runs are not checked.  If the steady pipeline fails, the march is not checked
+    either (a ``RuntimeWarning`` says why) and goes ahead.
+    """
+    import warnings
+
+    from .stability.discrete import DIFFERENTIABLE
+    from .stability.spectrum import check_steady_spectrum
+
+    if model.periodic or model.limiter not in DIFFERENTIABLE:
+        return
+    try:
+        U = steady_state(model, T_star=T_star, refinement_check=False).state
+    except GranhydroError as exc:
+        warnings.warn(f"time marching of {model.level} on N = {model.N}: the steady state's "
+                      f"spectrum is not checked, the steady solver failed ({exc})",
+                      RuntimeWarning, stacklevel=2)
+        return
+    check_steady_spectrum(model, U)
+
+
 def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> RunSummary:
     """Run a moment-solver case (:class:`granhydro.case.Case`) into the run file ``out``.
 
     Chooses the solver (:func:`choose_solver`), refuses time marching of a level that is not
     hyperbolic in shear on a grid finer than its finest stable one
-    (:func:`granhydro.couette.stability.check_grid`), and runs the steady pipeline or time
+    (:func:`granhydro.couette.stability.check_grid`) or, between walls, whose steady state
+    is linearly unstable (:func:`check_march_spectrum`, ``case.spectrum_check``), and runs the steady pipeline or time
     marching; ``resume`` (a stored :class:`~granhydro.results.RunResult`, whose stored case
     ``case`` is) continues a time-marching run from its last state up to the same final time
     ``case.t_end``, and recomputes a steady one (its pipeline keeps no intermediate state).
@@ -477,6 +508,8 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
         from .stability.check import check_grid
 
         check_grid(model)
+        if case.spectrum_check and resume is None:
+            check_march_spectrum(model, case.T_star)
     check_memory(model, solver)
     params = dict(case.parameters(), solver=solver)
     if solver == "steady":

@@ -1,0 +1,126 @@
+"""The rightmost spectrum of a channel's steady state (granhydro.couette.stability.spectrum).
+
+References: the block-circulant Fourier linearisation of the scheme in a Lees–Edwards cell
+(:mod:`granhydro.couette.stability.discrete`, a second assembly of the same Jacobian by
+single-cell perturbations and Fourier symbols), and the rate itself (a directional
+difference along each eigenvector must give ``s x``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granhydro.errors import ParameterError
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _main_case(**kw):
+    from granhydro.case import load_case
+
+    case = load_case(ROOT / "cases" / "couette_suspension.toml")
+    return dataclasses.replace(case, model=dataclasses.replace(case.model, **kw))
+
+
+@pytest.mark.parametrize("level,dy", [("R14", 0.2), ("G14", 0.5)])
+def test_spectrum_in_a_lees_edwards_cell_is_the_fourier_symbols(level, dy):
+    from granhydro.couette.stability.discrete import (discrete_steady_state,
+                                                      lees_edwards_model, linearise_scheme)
+    from granhydro.couette.stability.spectrum import steady_spectrum
+
+    N = 16
+    m = lees_edwards_model(level, "second", 0.9, 10.0, 0.01, "central", dy, N)
+    U = discrete_steady_state(m)
+    sp = steady_spectrum(m, U, shifts=(0.05,), n_eig=10)
+    # every grid wavenumber of the cell: k = 2 pi j / (N dy)
+    lin = linearise_scheme(m, "block")
+    kl = 2 * np.pi * np.arange(N) / N * (m.mean_free_path / m.dy)
+    _, s = lin.rates(kl)
+    ref = s.ravel()
+    ref = ref[np.abs(ref) > 1e-6]
+    near = ref[np.argsort(np.abs(ref - 0.05))][:6]
+    got = sp.eigenvalues[np.argsort(np.abs(sp.eigenvalues - 0.05))][:6]
+    for z in near:
+        assert np.min(np.abs(got - z)) < 1e-5 * max(1.0, abs(z)), (z, got)
+    # the conserved totals' zeros are removed
+    assert np.all(np.abs(sp.eigenvalues) > 1e-6)
+
+
+def test_eigenpairs_satisfy_the_rate_between_walls():
+    from granhydro.couette.drivers import steady_state
+    from granhydro.couette.scheme import CouetteScheme
+    from granhydro.couette.stability.spectrum import steady_spectrum
+    from granhydro.couette.state import field_scales
+
+    case = _main_case(level="R14", N=120, limiter="central")
+    m = case.model
+    U = steady_state(m, T_star=case.T_star).state
+    sp = steady_spectrum(m, U)
+    assert sp.eigenvalues.size >= 8
+    sc = CouetteScheme(m)
+    V = sc.hybrid(U)
+    scale = np.repeat(np.maximum(field_scales(U, m.fields), 1e-300), m.N).reshape(V.shape)
+    for i in range(3):
+        x = sp.modes[i]
+        # a directional central difference of the rate, in the scaled variables
+        eps = 1e-5
+        dR = [(sc.rate_data(V + eps * scale * p) - sc.rate_data(V - eps * scale * p))
+              / (2 * eps * scale * m.gamma_dot) for p in (x.real, x.imag)]
+        Jx = dR[0] + 1j * dR[1]
+        s = sp.eigenvalues[i]
+        err = np.max(np.abs(Jx - s * x)) / max(np.max(np.abs(Jx)), abs(s))
+        assert err < 1e-3, (s, err)   # a wrong pair is O(1) off
+
+
+def test_a_growing_mode_refuses_the_march_and_names_it():
+    from granhydro.couette.drivers import run_case
+
+    case = _main_case(level="R14", N=500, limiter="central")
+    case = dataclasses.replace(case, solver="implicit", t_end=1.0)
+    with pytest.raises(ParameterError) as exc:
+        run_case(case, None)
+    msg = str(exc.value)
+    assert "linearly unstable" in msg and "N = 500" in msg and "run.spectrum_check" in msg
+    # the mode of the channel centre: s ~ +0.017 gamma_dot in the middle fifth of the cells
+    s = float(msg.split("s = ")[1].split("+0.0000i")[0].split("-")[0])
+    assert 0.005 < s < 0.05
+    lo, hi = (int(c) for c in msg.split("in cells ")[1].split(" of")[0].split("-"))
+    assert 150 < lo < hi < 350
+
+
+def test_a_stable_steady_state_passes_and_the_check_can_be_turned_off(tmp_path):
+    from granhydro.couette.drivers import check_march_spectrum, run_case
+
+    case = _main_case(level="R14", N=150, limiter="central")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        check_march_spectrum(case.model, case.T_star)     # centre mode -0.04, u_x -0.006
+    case = dataclasses.replace(_main_case(level="R14", N=500, limiter="central"),
+                               solver="implicit", t_end=0.05, spectrum_check=False)
+    s = run_case(case, tmp_path / "run.h5")
+    assert s.t == pytest.approx(0.05)
+
+
+def test_limited_schemes_are_not_checked():
+    from granhydro.couette.drivers import check_march_spectrum
+
+    case = _main_case(level="R14", N=500, limiter="mc")   # +0.024 if it were checked
+    check_march_spectrum(case.model, case.T_star)
+
+
+def test_case_key_is_validated(tmp_path):
+    from granhydro.case import load_case
+    from granhydro.errors import CaseFileError
+
+    text = (ROOT / "cases" / "couette_suspension.toml").read_text()
+    p = tmp_path / "c.toml"
+    p.write_text(text.replace("[run]", "[run]\nspectrum_check = false"))
+    assert load_case(p).spectrum_check is False
+    p.write_text(text.replace("[run]", "[run]\nspectrum_check = 1"))
+    with pytest.raises(CaseFileError, match="spectrum_check"):
+        load_case(p)
