@@ -1,0 +1,186 @@
+"""The spectrum of R14's steady channel state against the grid (docs/regularised.md §5).
+
+    PYTHONPATH=src python docs/scripts/regularised_spectrum.py [--N 150 250 300 400 500 700
+        1000 1500] [--limiters central mc] [--frozen] [--figure docs/figures/spectrum_R14.png]
+    NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_spectrum.py \
+        --variant VARIANT --N 200 300 500 --limiters central
+
+For the main case (cases/couette_suspension.toml) at R14 on each grid: the steady solver's
+state, then the rightmost eigenvalues of the *marching* scheme linearised about it
+(:func:`granhydro.couette.stability.spectrum.steady_spectrum`), printed as the slowest mode
+and the channel-centre mode (rate, e-folding strain, cells, wavelength in cells and in
+lambda).  ``--variant`` swaps R14's kurtosis flux for one of the split variants of
+``_yform_variants.py`` (analysis only, own numba cache).  ``--frozen`` prints the
+frozen-coefficient dispersion relation *with the local sources* about single cells of the
+N = 500 state: ``L(k) = dG/dU - i k A - k^2 B N`` at the cell's primitive state and local
+shear rate (the uniform-shear linearisation of :mod:`granhydro.couette.stability.dispersion`
+evaluated at a channel state), beside the same at the homogeneous shear state.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _install_variant() -> str:
+    if "--variant" not in sys.argv:
+        return "R14"
+    import granhydro.couette.kernels as K
+    import granhydro.levels._regularised_generated as RG
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import _yform_variants as YV
+
+    v = sys.argv[sys.argv.index("--variant") + 1]
+    if not YV.install_flux_part(K, RG, v):
+        raise SystemExit(f"unknown variant {v!r}: {sorted(YV.FLUX_PARTS)} or alpha2_dT_x<c>")
+    return v
+
+
+def _case():
+    from granhydro.case import load_case
+
+    return load_case(ROOT / "cases" / "couette_suspension.toml")
+
+
+def centre_T(m, U) -> float:
+    N = m.N
+    c = U[3:6, N // 2 - 1:N // 2 + 1].sum(axis=0) / (3 * U[0, N // 2 - 1:N // 2 + 1])
+    return float(np.mean(c)) / (m.gamma_dot ** 2 / 4.0)
+
+
+def spectra(Ns, limiters, variant):
+    from granhydro.couette.drivers import steady_state
+    from granhydro.couette.stability.spectrum import steady_spectrum
+
+    case = _case()
+    rows = []
+    print(f"{variant}, main case; rightmost eigenvalues of the marching scheme about the "
+          "steady solver's state (units gamma_dot)")
+    for lim in limiters:
+        for N in Ns:
+            m = dataclasses.replace(case.model, level="R14", N=N, limiter=lim)
+            t0 = time.time()
+            U = steady_state(m, T_star=case.T_star).state
+            sp = steady_spectrum(m, U)
+            dyl = m.dy / m.mean_free_path
+            # the channel-centre mode: the rightmost one not spread over the whole channel
+            centre = next((i for i in range(sp.eigenvalues.size)
+                           if sp.where(i)[1] - sp.where(i)[0] < 0.6 * N), None)
+            line = (f"  {lim:7s} N = {N:5d} (dy = {dyl:.4f} lambda), centre T* "
+                    f"{centre_T(m, U):.2f}: rightmost {sp.describe(0)}")
+            if centre is not None and centre != 0:
+                line += f"; centre mode {sp.describe(centre)}"
+            if centre is not None:
+                lam = sp.wavelength_cells(centre) * dyl
+                line += f" (wavelength {lam:.2f} lambda)"
+            print(line + f"  [{time.time() - t0:.1f} s]", flush=True)
+            rows.append((lim, N, dyl, sp.growth,
+                         sp.eigenvalues[centre].real if centre is not None else math.nan))
+    return rows
+
+
+def frozen(N: int = 500) -> None:
+    """Frozen-coefficient growth with the local sources at cells of the N = 500 state."""
+    from granhydro.couette.drivers import steady_state
+    from granhydro.couette.pde import CouettePDE
+    from granhydro.couette.stability import dispersion as D
+    from granhydro.couette.stability.speeds import transport_jacobian
+
+    case = _case()
+    m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
+    U = steady_state(m, T_star=case.T_star).state
+    y = CouettePDE(m).y
+    ks = np.array([0.5, 1, 2, 3, 5, 10, 20, 50, 1e3])
+
+    def growth(U0, shear):
+        nf = len(U0)
+        uy = np.zeros(nf)
+        uy[1] = shear
+        J0 = np.empty((nf, nf))
+        for j in range(nf):     # complex step, as dispersion.source_jacobian
+            h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if j >= 3 else 0.0)
+            up = U0.astype(complex)
+            up[j] += 1j * h
+            J0[:, j] = D._G("R14", up, uy, U0[1], m.inv_tau, m.e, True, m.g0).imag / h
+        A0 = transport_jacobian("R14", U0)
+        B, _, Nn = D._regularisation("R14", U0, m.e, m.g0)
+        K2 = B @ Nn
+        out = []
+        for k in ks:
+            kk = k / m.mean_free_path
+            out.append(np.linalg.eigvals(J0 - 1j * kk * A0 - kk * kk * K2).real.max())
+        return np.array(out) / m.gamma_dot
+
+    Uh = D.uniform_shear_primitive("R14", "second", m.e, m.St, m.phi, m.g0)
+    print(f"\nfrozen-coefficient growth with the local sources (units gamma_dot), R14 N = {N}")
+    print("  k lambda                        " + " ".join(f"{k:7.4g}" for k in ks))
+    print("  homogeneous shear state          " + " ".join(f"{g:+7.3f}" for g in
+                                                        growth(Uh, m.gamma_dot)))
+    rho = U[0]
+    T = (U[3] + U[4] + U[5]) / (3 * rho)
+    dux = np.gradient(U[1], y)
+    for i in (N // 2, int(0.4 * N), int(0.3 * N), int(0.2 * N), int(0.1 * N)):
+        lab = (f"cell {i:3d}, y/H {y[i] / m.H:+.2f}, a2 {U[-1][i]:.2f}, "
+               f"P_xx/p {U[3][i] / (rho[i] * T[i]):.2f}")
+        print(f"  {lab:32s} " + " ".join(f"{g:+7.3f}" for g in growth(U[:, i], dux[i])))
+
+
+def figure(rows, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for lim, mark in (("central", "o-"), ("mc", "s--")):
+        r = [x for x in rows if x[0] == lim]
+        if r:
+            ax.plot([x[2] for x in r], [x[4] for x in r], mark, label=f"centre mode, {lim}")
+    ax.axhline(0.0, color="k", lw=0.6)
+    off = [x for x in rows if x[0] == "mc" and x[4] > 0.06]
+    for x in off:   # the limiter's kink at the centre extremum: not a mode of the march
+        ax.annotate(f"mc {x[4]:+.2f}\n(limiter kink)", (x[2], 0.058), fontsize=7,
+                    ha="center", va="top")
+    ax.set_ylim(-0.05, 0.065)
+    ax.set_xscale("log")
+    ax.invert_xaxis()
+    ax.set_xlabel("dy / lambda")
+    ax.set_ylabel("Re s / gamma_dot")
+    ax.set_title("R14, main case: growth of the channel-centre mode")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    print(f"wrote {path}")
+
+
+def main() -> None:
+    warnings.simplefilter("ignore", RuntimeWarning)
+    variant = _install_variant()
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--N", type=int, nargs="+", default=[150, 250, 300, 400, 500, 700, 1000,
+                                                         1500])
+    ap.add_argument("--limiters", nargs="+", default=["central", "mc"])
+    ap.add_argument("--variant", default="R14")
+    ap.add_argument("--frozen", action="store_true")
+    ap.add_argument("--figure", type=Path)
+    a = ap.parse_args()
+    rows = spectra(a.N, a.limiters, variant)
+    if a.frozen:
+        frozen()
+    if a.figure:
+        figure(rows, a.figure)
+
+
+if __name__ == "__main__":
+    main()
