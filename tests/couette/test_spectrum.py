@@ -124,3 +124,20 @@ def test_case_key_is_validated(tmp_path):
     p.write_text(text.replace("[run]", "[run]\nspectrum_check = 1"))
     with pytest.raises(CaseFileError, match="spectrum_check"):
         load_case(p)
+
+
+def test_inspect_spectrum_of_a_stored_steady_run(tmp_path, capsys):
+    import json
+
+    from granhydro.cli import main
+    from granhydro.couette.drivers import run_case
+
+    case = dataclasses.replace(_main_case(level="R14", N=400, limiter="central"),
+                               solver="steady")
+    run_case(case, tmp_path / "r.h5")
+    assert main(["inspect", str(tmp_path / "r.h5"), "--spectrum", "--json"]) == 0
+    sp = json.loads(capsys.readouterr().out)["spectrum"]
+    # the steady solver's state on 0.05 lambda: the centre mode grows (+0.010 gamma_dot)
+    assert sp["verdict"].startswith("growing") and 0.002 < sp["growth"] < 0.03
+    assert main(["inspect", str(tmp_path / "r.h5"), "--spectrum"]) == 0
+    assert "spectrum   rightmost s = +0.0" in capsys.readouterr().out

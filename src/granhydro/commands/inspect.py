@@ -17,6 +17,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--alignment", metavar="Q=3.5",
                    help="local order parameter and flow-alignment angle of elongated grains "
                         "of axis ratio Q across the channel (granhydro.alignment)")
+    p.add_argument("--spectrum", action="store_true",
+                   help="rightmost eigenvalues of the time-marching scheme about the run's "
+                        "last state: whether a march on this grid can stay there "
+                        "(granhydro.couette.stability.spectrum)")
     p.set_defaults(func=run)
 
 
@@ -44,6 +48,8 @@ def run(args: argparse.Namespace) -> int:
     if args.alignment is not None:
         la = _alignment(res, args.alignment)
         s["alignment"] = la.to_dict()
+    if args.spectrum:
+        s["spectrum"] = _spectrum(res, args.run_file, s["residual"])
     if args.plot:
         png = Path(args.run_file).with_suffix(".png")
         try:
@@ -95,9 +101,53 @@ def run(args: argparse.Namespace) -> int:
         from ..auto_level import describe
 
         print(f"estimated model error {describe(s['model_error'])}")
+    if args.spectrum:
+        sp = s["spectrum"]
+        print(f"spectrum   rightmost {sp['rightmost']} ({sp['verdict']}; the {sp['scheme']!r} "
+              f"marching scheme about the last state; {doc('regularised.md', '§5')})")
+        for note in sp["notes"]:
+            print(f"           {note}")
     c = s["centre"]
     print(f"centre     T*={c['T_star']:.6g} mu*={c['mu_star']:.6g} N1={c['N1']:.5f} N2={c['N2']:.5f}")
     return 0
+
+
+def _spectrum(res, path, residual: float) -> dict:
+    """The rightmost spectrum of the run's marching scheme about its last stored state
+    (:func:`granhydro.couette.stability.spectrum.steady_spectrum`), as a summary dict."""
+    import numpy as np
+
+    from ..couette.model import CouetteModel
+    from ..couette.stability.discrete import DIFFERENTIABLE
+    from ..couette.stability.spectrum import SLOW_DECAY, steady_spectrum
+    from ..errors import GranhydroError
+
+    if res.attrs.get("method") == "dsmc":
+        raise GranhydroError(f"--spectrum linearises a moment level's scheme; {path} is a "
+                             "DSMC run")
+    try:       # the model the run solved, as its writer stored it
+        m = CouetteModel(**dict(res.parameters.get("model") or {}))
+    except (TypeError, ValueError) as exc:
+        raise GranhydroError(f"--spectrum: {path} does not store a moment model ({exc})") \
+            from None
+    if tuple(res.fields) != m.fields or res.y.size != m.N:
+        raise GranhydroError(f"--spectrum: the stored fields of {path} do not match its "
+                             "stored model")
+    U = np.array([res.data[k][-1] for k in m.fields])
+    sp = steady_spectrum(m, U)
+    g = sp.growth
+    verdict = ("growing: a march on this grid leaves this state" if g > 0 else
+               "decaying slowly" if g > -SLOW_DECAY else "decaying")
+    notes = []
+    if m.limiter not in DIFFERENTIABLE:
+        notes.append(f"the {m.limiter!r} limiter has no linearisation at the profile's "
+                     "extrema: a mode in a few cells at an extremum can be an artefact")
+    if residual == residual and residual > 1e-6:
+        notes.append(f"the last state is not steady (residual {residual:.2g}): the spectrum is "
+                     "that of the linearisation about it")
+    return {"rightmost": sp.describe(), "growth": g, "verdict": verdict,
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in sp.eigenvalues],
+            "scheme": m.limiter, "notes": notes}
 
 
 def _regularised(level) -> bool:
