@@ -9,12 +9,15 @@ For the main case (cases/couette_suspension.toml) at R14 on each grid: the stead
 state, then the rightmost eigenvalues of the *marching* scheme linearised about it
 (:func:`granhydro.couette.stability.spectrum.steady_spectrum`), printed as the slowest mode
 and the channel-centre mode (rate, e-folding strain, cells, wavelength in cells and in
-lambda).  ``--variant`` swaps R14's kurtosis flux for one of the split variants of
-``_yform_variants.py`` (analysis only, own numba cache).  ``--frozen`` prints the
+lambda).  ``--variant`` swaps R14's kurtosis flux for one of the split or derived variants of
+``_yform_variants.py`` (analysis only, own numba cache; the coupling variants also swap the
+regularised faces).  ``--frozen`` prints the
 frozen-coefficient dispersion relation *with the local sources* about single cells of the
 N = 500 state: ``L(k) = dG/dU - i k A - k^2 B N`` at the cell's primitive state and local
 shear rate (the uniform-shear linearisation of :mod:`granhydro.couette.stability.dispersion`
-evaluated at a channel state), beside the same at the homogeneous shear state.
+evaluated at a channel state), beside the same at the homogeneous shear state, and its
+short-wave limit with R14's kurtosis flux, with it minus its alpha2 d theta term, and
+without it.
 """
 
 from __future__ import annotations
@@ -42,8 +45,15 @@ def _install_variant() -> str:
     import _yform_variants as YV
 
     v = sys.argv[sys.argv.index("--variant") + 1]
-    if not YV.install_flux_part(K, RG, v):
-        raise SystemExit(f"unknown variant {v!r}: {sorted(YV.FLUX_PARTS)} or alpha2_dT_x<c>")
+    if YV.install_flux_part(K, RG, v):
+        return v
+    if v in YV.HOMOGENEOUS:
+        K.kurtosis_flux = YV.kurtosis_variant(v, _case().model)
+    elif v in YV.COUPLINGS:
+        YV.install_couplings(K, v, _case().model.e, _case().model)
+    else:
+        raise SystemExit(f"unknown variant {v!r}: {sorted(YV.FLUX_PARTS)}, alpha2_dT_x<c>, "
+                         f"{sorted(YV.HOMOGENEOUS)} or {sorted(YV.COUPLINGS)}")
     return v
 
 
@@ -136,6 +146,49 @@ def frozen(N: int = 500) -> None:
         print(f"  {lab:32s} " + " ".join(f"{g:+7.3f}" for g in growth(U[:, i], dux[i])))
 
 
+def frozen_y_forms(N: int = 500) -> None:
+    """The frozen growth (with sources) at very short waves about the R14 state, with R14's
+    kurtosis flux, with it minus its alpha2 d theta term, and without it."""
+    import granhydro.levels._regularised_generated as RG
+    from granhydro.couette.drivers import steady_state
+    from granhydro.couette.pde import CouettePDE
+    from granhydro.couette.stability import dispersion as D
+    from granhydro.couette.stability.speeds import transport_jacobian
+
+    case = _case()
+    m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
+    U = steady_state(m, T_star=case.T_star).state
+    y = CouettePDE(m).y
+    dux = np.gradient(U[1], y)
+    ks = np.array([3, 10, 30, 100, 1e3, 1e4, 1e5])
+    forms = {"R14's Y": None,
+             "Y without alpha2 d theta": (RG.regularised_flux, RG.kurtosis_flux_no_alpha2_dT),
+             "without Y": (RG.regularised_flux, None)}
+    print(f"\nfrozen growth with the local sources at short waves (units gamma_dot), about "
+          f"R14's N = {N} state")
+    print("  k lambda                              " + " ".join(f"{k:7.0e}" for k in ks))
+    for name, kern in forms.items():
+        for i in (N // 2, int(0.4 * N), int(0.3 * N), int(0.1 * N)):
+            U0 = U[:, i]
+            nf = len(U0)
+            uy = np.zeros(nf)
+            uy[1] = dux[i]
+            J0 = np.empty((nf, nf))
+            for j in range(nf):
+                h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if j >= 3 else 0.0)
+                up = U0.astype(complex)
+                up[j] += 1j * h
+                J0[:, j] = D._G("R14", up, uy, U0[1], m.inv_tau, m.e, True, m.g0).imag / h
+            A0 = transport_jacobian("R14", U0)
+            B, _, Nn = D._regularisation("R14", U0, m.e, m.g0, kernels=kern)
+            K2 = B @ Nn
+            g = [np.linalg.eigvals(J0 - 1j * (k / m.mean_free_path) * A0
+                                   - (k / m.mean_free_path) ** 2 * K2).real.max()
+                 / m.gamma_dot for k in ks]
+            lab = f"{name}, y/H {y[i] / m.H:+.2f}"
+            print(f"  {lab:37s} " + " ".join(f"{x:+7.3f}" for x in g))
+
+
 def figure(rows, path: Path) -> None:
     import matplotlib
 
@@ -178,6 +231,7 @@ def main() -> None:
     rows = spectra(a.N, a.limiters, variant)
     if a.frozen:
         frozen()
+        frozen_y_forms()
     if a.figure:
         figure(rows, a.figure)
 

@@ -175,7 +175,8 @@ def check_steady_spectrum(model, U: np.ndarray, *, what: str = "time marching"
     """
     spec = steady_spectrum(model, U)
     lam = model.dy / model.mean_free_path
-    grid = (f"{model.level}/{model.sources} between walls on N = {model.N} "
+    where = "in the Lees–Edwards cell" if model.periodic else "between walls"
+    grid = (f"{model.level}/{model.sources} {where} on N = {model.N} "
             f"(dy = {lam:.3g} lambda, scheme {model.limiter!r})")
     if spec.growth > 0.0:
         raise ParameterError(
