@@ -17,7 +17,8 @@ N = 500 state: ``L(k) = dG/dU - i k A - k^2 B N`` at the cell's primitive state 
 shear rate (the uniform-shear linearisation of :mod:`granhydro.couette.stability.dispersion`
 evaluated at a channel state), beside the same at the homogeneous shear state, and its
 short-wave limit with R14's kurtosis flux, with it minus its alpha2 d theta term, and
-without it.
+without it, and the growth if m, R, Y were fields relaxing to R14's closure (no fluxes of
+their own).
 """
 
 from __future__ import annotations
@@ -189,6 +190,57 @@ def frozen_y_forms(N: int = 500) -> None:
             print(f"  {lab:37s} " + " ".join(f"{x:+7.3f}" for x in g))
 
 
+def frozen_relaxation(N: int = 500) -> None:
+    """The same frozen growth if the regularised moments Phi = (m_yab, R_ya, Y_y) were fields
+    relaxing to R14's closure at their production rates, without fluxes of their own:
+    ``dPhi/dt = -nu (Phi - N dU/dy)``, ``dU/dt = ... + B dPhi/dy`` (an extended linear
+    system; for ``|s| << nu`` it is R14's)."""
+    from granhydro.couette.drivers import steady_state
+    from granhydro.couette.imex import kurtosis_rate, regularised_rates
+    from granhydro.couette.pde import CouettePDE
+    from granhydro.couette.stability import dispersion as D
+    from granhydro.couette.stability.speeds import transport_jacobian
+
+    case = _case()
+    m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
+    U = steady_state(m, T_star=case.T_star).state
+    y = CouettePDE(m).y
+    dux = np.gradient(U[1], y)
+    km, kR = regularised_rates(m.e)
+    rates = np.array([km] * 4 + [kR] * 2 + [kurtosis_rate(m.e)])
+    ks = np.array([1, 3, 10, 30, 100, 1e3, 1e4])
+    Uh = D.uniform_shear_primitive("R14", "second", m.e, m.St, m.phi, m.g0)
+    print("\nfrozen growth if m, R, Y relaxed to R14's closure as fields (no fluxes of their "
+          "own), units gamma_dot")
+    print("  k lambda                  " + " ".join(f"{k:8.0e}" for k in ks))
+    for lab, U0, shear in (("homogeneous shear", Uh, m.gamma_dot),
+                           ("channel centre", U[:, N // 2], dux[N // 2]),
+                           ("y/H -0.40", U[:, int(0.1 * N)], dux[int(0.1 * N)])):
+        nf = len(U0)
+        uy = np.zeros(nf)
+        uy[1] = shear
+        J0 = np.empty((nf, nf))
+        for j in range(nf):
+            h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if j >= 3 else 0.0)
+            up = U0.astype(complex)
+            up[j] += 1j * h
+            J0[:, j] = D._G("R14", up, uy, U0[1], m.inv_tau, m.e, True, m.g0).imag / h
+        A0 = transport_jacobian("R14", U0)
+        B, _, Nn = D._regularisation("R14", U0, m.e, m.g0)
+        rho = U0[0]
+        nu = rates * m.g0 * rho * math.sqrt((U0[3] + U0[4] + U0[5]) / (3 * rho))
+        g = []
+        for k in ks:
+            kk = k / m.mean_free_path
+            L = np.zeros((nf + 7, nf + 7), dtype=complex)
+            L[:nf, :nf] = J0 - 1j * kk * A0
+            L[:nf, nf:] = 1j * kk * B
+            L[nf:, :nf] = np.diag(nu) @ (1j * kk * Nn)
+            L[nf:, nf:] = -np.diag(nu)
+            g.append(np.linalg.eigvals(L).real.max() / m.gamma_dot)
+        print(f"  {lab:25s} " + " ".join(f"{x:+8.3f}" for x in g))
+
+
 def figure(rows, path: Path) -> None:
     import matplotlib
 
@@ -232,6 +284,7 @@ def main() -> None:
     if a.frozen:
         frozen()
         frozen_y_forms()
+        frozen_relaxation()
     if a.figure:
         figure(rows, a.figure)
 
