@@ -101,12 +101,32 @@ def spectra(Ns, limiters, variant):
     return rows
 
 
+def _frozen_parts(m, U0, shear, kernels=None):
+    """``(J0, A0, B, N)`` of the frozen linearisation at the primitive state ``U0`` with the
+    local shear rate ``shear``: the source Jacobian by complex step (as
+    ``dispersion.source_jacobian``, at this shear rate), the transport Jacobian and R14's
+    regularisation ``B``, ``N`` (``kernels`` as ``dispersion._regularisation`` takes them)."""
+    from granhydro.couette.stability import dispersion as D
+    from granhydro.couette.stability.speeds import transport_jacobian
+
+    nf = len(U0)
+    uy = np.zeros(nf)
+    uy[1] = shear
+    J0 = np.empty((nf, nf))
+    for j in range(nf):
+        h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if j >= 3 else 0.0)
+        up = U0.astype(complex)
+        up[j] += 1j * h
+        J0[:, j] = D._G("R14", up, uy, U0[1], m.inv_tau, m.e, True, m.g0).imag / h
+    B, _, Nn = D._regularisation("R14", U0, m.e, m.g0, kernels=kernels)
+    return J0, transport_jacobian("R14", U0), B, Nn
+
+
 def frozen(N: int = 500) -> None:
     """Frozen-coefficient growth with the local sources at cells of the N = 500 state."""
     from granhydro.couette.drivers import steady_state
     from granhydro.couette.pde import CouettePDE
     from granhydro.couette.stability import dispersion as D
-    from granhydro.couette.stability.speeds import transport_jacobian
 
     case = _case()
     m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
@@ -115,17 +135,7 @@ def frozen(N: int = 500) -> None:
     ks = np.array([0.5, 1, 2, 3, 5, 10, 20, 50, 1e3])
 
     def growth(U0, shear):
-        nf = len(U0)
-        uy = np.zeros(nf)
-        uy[1] = shear
-        J0 = np.empty((nf, nf))
-        for j in range(nf):     # complex step, as dispersion.source_jacobian
-            h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if j >= 3 else 0.0)
-            up = U0.astype(complex)
-            up[j] += 1j * h
-            J0[:, j] = D._G("R14", up, uy, U0[1], m.inv_tau, m.e, True, m.g0).imag / h
-        A0 = transport_jacobian("R14", U0)
-        B, _, Nn = D._regularisation("R14", U0, m.e, m.g0)
+        J0, A0, B, Nn = _frozen_parts(m, U0, shear)
         K2 = B @ Nn
         out = []
         for k in ks:
@@ -153,8 +163,6 @@ def frozen_y_forms(N: int = 500) -> None:
     import granhydro.levels._regularised_generated as RG
     from granhydro.couette.drivers import steady_state
     from granhydro.couette.pde import CouettePDE
-    from granhydro.couette.stability import dispersion as D
-    from granhydro.couette.stability.speeds import transport_jacobian
 
     case = _case()
     m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
@@ -170,18 +178,7 @@ def frozen_y_forms(N: int = 500) -> None:
     print("  k lambda                              " + " ".join(f"{k:7.0e}" for k in ks))
     for name, kern in forms.items():
         for i in (N // 2, int(0.4 * N), int(0.3 * N), int(0.1 * N)):
-            U0 = U[:, i]
-            nf = len(U0)
-            uy = np.zeros(nf)
-            uy[1] = dux[i]
-            J0 = np.empty((nf, nf))
-            for j in range(nf):
-                h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if j >= 3 else 0.0)
-                up = U0.astype(complex)
-                up[j] += 1j * h
-                J0[:, j] = D._G("R14", up, uy, U0[1], m.inv_tau, m.e, True, m.g0).imag / h
-            A0 = transport_jacobian("R14", U0)
-            B, _, Nn = D._regularisation("R14", U0, m.e, m.g0, kernels=kern)
+            J0, A0, B, Nn = _frozen_parts(m, U[:, i], dux[i], kern)
             K2 = B @ Nn
             g = [np.linalg.eigvals(J0 - 1j * (k / m.mean_free_path) * A0
                                    - (k / m.mean_free_path) ** 2 * K2).real.max()
@@ -199,7 +196,6 @@ def frozen_relaxation(N: int = 500) -> None:
     from granhydro.couette.imex import kurtosis_rate, regularised_rates
     from granhydro.couette.pde import CouettePDE
     from granhydro.couette.stability import dispersion as D
-    from granhydro.couette.stability.speeds import transport_jacobian
 
     case = _case()
     m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
@@ -216,17 +212,8 @@ def frozen_relaxation(N: int = 500) -> None:
     for lab, U0, shear in (("homogeneous shear", Uh, m.gamma_dot),
                            ("channel centre", U[:, N // 2], dux[N // 2]),
                            ("y/H -0.40", U[:, int(0.1 * N)], dux[int(0.1 * N)])):
+        J0, A0, B, Nn = _frozen_parts(m, U0, shear)
         nf = len(U0)
-        uy = np.zeros(nf)
-        uy[1] = shear
-        J0 = np.empty((nf, nf))
-        for j in range(nf):
-            h = 1e-20 * max(1.0, abs(U0[j]), abs(U0[4]) if j >= 3 else 0.0)
-            up = U0.astype(complex)
-            up[j] += 1j * h
-            J0[:, j] = D._G("R14", up, uy, U0[1], m.inv_tau, m.e, True, m.g0).imag / h
-        A0 = transport_jacobian("R14", U0)
-        B, _, Nn = D._regularisation("R14", U0, m.e, m.g0)
         rho = U0[0]
         nu = rates * m.g0 * rho * math.sqrt((U0[3] + U0[4] + U0[5]) / (3 * rho))
         g = []
