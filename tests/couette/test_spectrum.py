@@ -106,11 +106,17 @@ def test_a_stable_steady_state_passes_and_the_check_can_be_turned_off(tmp_path):
     assert s.t == pytest.approx(0.05)
 
 
-def test_limited_schemes_are_not_checked():
+def test_limited_schemes_are_not_refused_but_warned_by_the_central_scheme():
     from granhydro.couette.drivers import check_march_spectrum
 
     case = _main_case(level="R14", N=500, limiter="mc")   # +0.024 if it were checked
-    check_march_spectrum(case.model, case.T_star)
+    with pytest.warns(RuntimeWarning, match="central scheme's steady state is linearly "
+                                            "unstable, s = \\+0.0168"):
+        check_march_spectrum(case.model, case.T_star)
+    case = _main_case(level="R14", N=150, limiter="mc")   # central: -0.04
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        check_march_spectrum(case.model, case.T_star)
 
 
 def test_case_key_is_validated(tmp_path):

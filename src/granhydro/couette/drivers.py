@@ -463,28 +463,46 @@ def check_march_spectrum(model: CouetteModel, T_star: float) -> None:
     (:func:`granhydro.couette.stability.spectrum.check_steady_spectrum`), which the
     uniform-shear grid check cannot see (docs/regularised.md §5).
 
-    Only for differentiable schemes (``central``, ``none``): the limiters of ``minmod`` and
-    ``mc`` have no linearisation at the channel's extrema, where the finite-difference
-    Jacobian then shows modes a march does not have (measured: +0.33 gamma_dot in the 4
-    centre cells of R14's main case on N = 700 with ``mc``, while the march stays put), so
-    those runs are not checked.  If the steady pipeline fails, the march is not checked
-    either (a ``RuntimeWarning`` says why) and goes ahead.
+    Only differentiable schemes (``central``, ``none``) are checked: the limiters of
+    ``minmod`` and ``mc`` have no linearisation at the channel's extrema, where the
+    finite-difference Jacobian then shows modes a march does not have (measured: +0.33
+    gamma_dot in the 4 centre cells of R14's main case on N = 700 with ``mc``, while the
+    march stays put).  For a limited scheme the central scheme's steady state on the same
+    grid is checked instead, and a growing mode there gives a ``RuntimeWarning`` (not a
+    refusal: the limited scheme's own modes differ, e.g. -0.0026 against -0.021 gamma_dot
+    on N = 200).  If the steady pipeline fails, the march is not checked (a
+    ``RuntimeWarning`` says why) and goes ahead.
     """
     import warnings
 
     from .stability.discrete import DIFFERENTIABLE
     from .stability.spectrum import check_steady_spectrum
 
-    if model.periodic or model.limiter not in DIFFERENTIABLE:
+    if model.periodic:
         return
+    limited = model.limiter not in DIFFERENTIABLE
+    m = dataclasses.replace(model, limiter="central") if limited else model
     try:
-        U = steady_state(model, T_star=T_star, refinement_check=False).state
+        U = steady_state(m, T_star=T_star, refinement_check=False).state
     except GranhydroError as exc:
         warnings.warn(f"time marching of {model.level} on N = {model.N}: the steady state's "
                       f"spectrum is not checked, the steady solver failed ({exc})",
                       RuntimeWarning, stacklevel=2)
         return
-    check_steady_spectrum(model, U)
+    if not limited:
+        check_steady_spectrum(model, U)
+        return
+    try:
+        check_steady_spectrum(m, U)
+    except ParameterError:
+        from .stability.spectrum import steady_spectrum
+
+        sp = steady_spectrum(m, U)
+        warnings.warn(f"time marching of {model.level} on N = {model.N} with the "
+                      f"{model.limiter!r} limiter is not checked (no linearisation at the "
+                      f"profile's extrema), but on this grid the central scheme's steady state "
+                      f"is linearly unstable, {sp.describe()}: the march may not converge "
+                      "(docs/regularised.md §5)", RuntimeWarning, stacklevel=2)
 
 
 def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> RunSummary:
