@@ -147,3 +147,28 @@ def test_inspect_spectrum_of_a_stored_steady_run(tmp_path, capsys):
     assert sp["verdict"].startswith("growing") and 0.002 < sp["growth"] < 0.03
     assert main(["inspect", str(tmp_path / "r.h5"), "--spectrum"]) == 0
     assert "spectrum   rightmost s = +0.0" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("level,N", [("R14", 120), ("G14", 80)])
+def test_the_shifted_search_finds_the_rightmost_of_the_dense_spectrum(level, N):
+
+    from granhydro.couette.drivers import steady_state
+    from granhydro.couette.newton import blocks_to_sparse, jacobian_blocks
+    from granhydro.couette.scheme import CouetteScheme
+    from granhydro.couette.stability.spectrum import steady_spectrum
+    from granhydro.couette.state import field_scales
+
+    case = _main_case(level=level, N=N, limiter="central")
+    m = case.model
+    U = steady_state(m, T_star=case.T_star).state
+    sp = steady_spectrum(m, U)
+    # the dense spectrum of the same Jacobian (every eigenvalue, no shifts)
+    sc = CouetteScheme(m)
+    scale = np.maximum(field_scales(U, m.fields), 1e-300)
+    J = blocks_to_sparse(jacobian_blocks(sc, sc.hybrid(U), scale), False).toarray()
+    w = np.linalg.eigvals(J) / m.gamma_dot
+    w = w[np.abs(w) > 1e-6]
+    top = w[np.argsort(-w.real)][:3]
+    for z in top:
+        assert np.min(np.abs(sp.eigenvalues - z)) < 1e-6 * max(1.0, abs(z)), (z, sp.eigenvalues[:4])
+    assert sp.growth == pytest.approx(top[0].real, abs=1e-8)
