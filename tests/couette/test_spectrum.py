@@ -151,7 +151,6 @@ def test_inspect_spectrum_of_a_stored_steady_run(tmp_path, capsys):
 
 @pytest.mark.parametrize("level,N", [("R14", 120), ("G14", 80)])
 def test_the_shifted_search_finds_the_rightmost_of_the_dense_spectrum(level, N):
-
     from granhydro.couette.drivers import steady_state
     from granhydro.couette.newton import blocks_to_sparse, jacobian_blocks
     from granhydro.couette.scheme import CouetteScheme
