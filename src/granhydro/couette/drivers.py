@@ -476,7 +476,7 @@ def check_march_spectrum(model: CouetteModel, T_star: float) -> None:
     import warnings
 
     from .stability.discrete import DIFFERENTIABLE
-    from .stability.spectrum import check_steady_spectrum
+    from .stability.spectrum import check_steady_spectrum, steady_spectrum
 
     if model.periodic:
         return
@@ -492,12 +492,8 @@ def check_march_spectrum(model: CouetteModel, T_star: float) -> None:
     if not limited:
         check_steady_spectrum(model, U)
         return
-    try:
-        check_steady_spectrum(m, U)
-    except ParameterError:
-        from .stability.spectrum import steady_spectrum
-
-        sp = steady_spectrum(m, U)
+    sp = steady_spectrum(m, U)
+    if sp.growth > 0.0:
         warnings.warn(f"time marching of {model.level} on N = {model.N} with the "
                       f"{model.limiter!r} limiter is not checked (no linearisation at the "
                       f"profile's extrema), but on this grid the central scheme's steady state "
