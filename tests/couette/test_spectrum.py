@@ -167,7 +167,10 @@ def test_the_shifted_search_finds_the_rightmost_of_the_dense_spectrum(level, N):
     J = blocks_to_sparse(jacobian_blocks(sc, sc.hybrid(U), scale), False).toarray()
     w = np.linalg.eigvals(J) / m.gamma_dot
     w = w[np.abs(w) > 1e-6]
-    top = w[np.argsort(-w.real)][:3]
-    for z in top:
-        assert np.min(np.abs(sp.eigenvalues - z)) < 1e-6 * max(1.0, abs(z)), (z, sp.eigenvalues[:4])
-    assert sp.growth == pytest.approx(top[0].real, abs=1e-8)
+    # every dense eigenvalue inside the discs the search says it covers is found
+    inside = [z for z in w if any(abs(z - c) < 0.999 * r for c, r in sp.covered)]
+    assert len(inside) >= 5
+    for z in inside:
+        assert np.min(np.abs(sp.eigenvalues - z)) < 1e-6 * max(1.0, abs(z)), (z, sp.covered)
+    # and the rightmost one is inside them
+    assert sp.growth == pytest.approx(w[np.argmax(w.real)].real, abs=1e-8)

@@ -14,7 +14,10 @@ eigenvalues of the semi-discrete system linearised about it,
 
 with ``J`` the steady solver's block-banded finite-difference Jacobian of the marching scheme
 (:func:`granhydro.couette.newton.jacobian_blocks`, no grid-scale damping) and the rightmost
-``s`` found by shift-invert Arnoldi (``scipy.sparse.linalg.eigs``) about a few real shifts.
+``s`` found by shift-invert Arnoldi (``scipy.sparse.linalg.eigs``) about a few real shifts:
+the eigenvalues nearest each shift, i.e. every one inside a disc about it
+(``SteadySpectrum.covered``), which holds the slow real modes of the channel; a wave with a
+large imaginary part outside the discs may be missed.
 The zero eigenvalues of the conserved totals (:func:`granhydro.couette.newton._invariants`:
 the mass between walls) are removed.
 
@@ -67,6 +70,10 @@ class SteadySpectrum:
     modes: np.ndarray
     fields: tuple[str, ...]
     y: np.ndarray
+    #: ``(shift, radius)`` per shift: every eigenvalue within ``radius`` of ``shift`` (units
+    #: gamma_dot) is in :attr:`eigenvalues`; one farther away (a wave with a large imaginary
+    #: part, the ill-posed kind that :func:`.check.check_grid` covers) may not be
+    covered: tuple[tuple[float, float], ...] = ()
 
     @property
     def growth(self) -> float:
@@ -142,11 +149,14 @@ def steady_spectrum(model, U: np.ndarray, *, shifts: tuple[float, ...] = SHIFTS,
     # in units of the field scales (and of gamma_dot): the eigenvectors then compare fields
     A = (sps.diags(1.0 / D) @ J @ sps.diags(D) / model.gamma_dot).tocsc()
     k = min(n_eig, nf * N - 2)
-    vals, vecs = [], []
+    vals, vecs, covered = [], [], []
+    v0 = np.random.default_rng(0).standard_normal(nf * N)   # reproducible Arnoldi start
     for sigma in shifts:
-        w, x = spla.eigs(A, k=k, sigma=sigma, which="LM", tol=tol, maxiter=20 * nf * N)
+        w, x = spla.eigs(A, k=k, sigma=sigma, which="LM", tol=tol, maxiter=20 * nf * N,
+                         v0=v0)
         vals.append(w)
         vecs.append(x)
+        covered.append((float(sigma), float(np.max(np.abs(w - sigma)))))
     w = np.concatenate(vals)
     x = np.concatenate(vecs, axis=1)
     # the duplicates the shifts found twice, then the zeros of the conserved totals
@@ -159,7 +169,8 @@ def steady_spectrum(model, U: np.ndarray, *, shifts: tuple[float, ...] = SHIFTS,
     modes = x[:, keep].T.reshape(len(keep), nf, N)
     for m in modes:
         m /= m.flat[np.argmax(np.abs(m))]
-    return SteadySpectrum(w[keep], modes, tuple(model.fields), scheme.y.copy())
+    return SteadySpectrum(w[keep], modes, tuple(model.fields), scheme.y.copy(),
+                          tuple(covered))
 
 
 def check_steady_spectrum(model, U: np.ndarray, *, what: str = "time marching"
