@@ -104,6 +104,16 @@ def test_a_stable_steady_state_passes_and_the_check_can_be_turned_off(tmp_path):
                                solver="implicit", t_end=0.05, spectrum_check=False)
     s = run_case(case, tmp_path / "run.h5")
     assert s.t == pytest.approx(0.05)
+    # a checked march stores what it checked; inspect shows it
+    from granhydro.cli import main
+    from granhydro.results import load_run
+
+    case = dataclasses.replace(_main_case(level="R14", N=150, limiter="central"),
+                               solver="implicit", t_end=0.05)
+    run_case(case, tmp_path / "ok.h5")
+    st = load_run(tmp_path / "ok.h5").parameters["spectrum"]
+    assert st["scheme"] == "central" and -0.01 < st["growth"] < -0.003   # u_x: -0.0059
+    assert main(["inspect", str(tmp_path / "ok.h5")]) == 0
 
 
 def test_limited_schemes_are_not_refused_but_warned_by_the_central_scheme():

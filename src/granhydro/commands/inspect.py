@@ -101,6 +101,10 @@ def run(args: argparse.Namespace) -> int:
         from ..auto_level import describe
 
         print(f"estimated model error {describe(s['model_error'])}")
+    started = s["parameters"].get("spectrum")
+    if started and not args.spectrum:
+        print(f"spectrum   at the start, the {started['scheme']!r} scheme's steady state: "
+              f"rightmost {started['slowest']} (--spectrum: about the last state)")
     if args.spectrum:
         sp = s["spectrum"]
         print(f"spectrum   rightmost {sp['rightmost']} ({sp['verdict']}; the {sp['scheme']!r} "

@@ -457,7 +457,7 @@ def check_memory(model: CouetteModel, solver: str) -> None:
         require_memory(need, f"the {solver} solver", "N", model.N, limit=lo)
 
 
-def check_march_spectrum(model: CouetteModel, T_star: float) -> None:
+def check_march_spectrum(model: CouetteModel, T_star: float) -> dict | None:
     """Before time marching a level that is not hyperbolic in shear between walls: refuse a
     grid whose steady state (the steady pipeline's, computed here) has a growing mode
     (:func:`granhydro.couette.stability.spectrum.check_steady_spectrum`), which the
@@ -472,6 +472,12 @@ def check_march_spectrum(model: CouetteModel, T_star: float) -> None:
     refusal: the limited scheme's own modes differ, e.g. -0.0026 against -0.021 gamma_dot
     on N = 200).  If the steady pipeline fails, the march is not checked (a
     ``RuntimeWarning`` says why) and goes ahead.
+
+    Returns
+    -------
+    dict or None
+        ``{"scheme", "growth", "slowest"}`` of the spectrum checked (the central scheme's for
+        a limited one; ``slowest`` describes the rightmost mode), None if none was computed.
     """
     import warnings
 
@@ -479,7 +485,7 @@ def check_march_spectrum(model: CouetteModel, T_star: float) -> None:
     from .stability.spectrum import check_steady_spectrum, steady_spectrum
 
     if model.periodic:
-        return
+        return None
     limited = model.limiter not in DIFFERENTIABLE
     m = dataclasses.replace(model, limiter="central") if limited else model
     try:
@@ -488,17 +494,16 @@ def check_march_spectrum(model: CouetteModel, T_star: float) -> None:
         warnings.warn(f"time marching of {model.level} on N = {model.N}: the steady state's "
                       f"spectrum is not checked, the steady solver failed ({exc})",
                       RuntimeWarning, stacklevel=2)
-        return
-    if not limited:
-        check_steady_spectrum(model, U)
-        return
-    sp = steady_spectrum(m, U)
-    if sp.growth > 0.0:
+        return None
+    sp = check_steady_spectrum(model, U) if not limited else steady_spectrum(m, U)
+    summary = {"scheme": m.limiter, "growth": sp.growth, "slowest": sp.describe()}
+    if limited and sp.growth > 0.0:
         warnings.warn(f"time marching of {model.level} on N = {model.N} with the "
                       f"{model.limiter!r} limiter is not checked (no linearisation at the "
                       f"profile's extrema), but on this grid the central scheme's steady state "
                       f"is linearly unstable, {sp.describe()}: the march may not converge "
                       "(docs/regularised.md §5)", RuntimeWarning, stacklevel=2)
+    return summary
 
 
 def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> RunSummary:
@@ -514,6 +519,7 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
     """
     model = case.model
     solver = choose_solver(model, case.solver)
+    spectrum = None
     if model.enskog:
         from .enskog import check_enskog_level
 
@@ -522,10 +528,14 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
         from .stability.check import check_grid
 
         check_grid(model)
-        if case.spectrum_check and resume is None:
-            check_march_spectrum(model, case.T_star)
+        if resume is not None:     # checked when the run started
+            spectrum = (getattr(resume, "parameters", None) or {}).get("spectrum")
+        elif case.spectrum_check:
+            spectrum = check_march_spectrum(model, case.T_star)
     check_memory(model, solver)
     params = dict(case.parameters(), solver=solver)
+    if spectrum is not None:   # what the march can reach, for `inspect`
+        params["spectrum"] = spectrum
     if solver == "steady":
         why = _no_steady_sheared_state(model)
         if why is not None:
