@@ -91,6 +91,10 @@ def test_a_growing_mode_refuses_the_march_and_names_it():
     assert 0.005 < s < 0.05
     lo, hi = (int(c) for c in msg.split("in cells ")[1].split(" of")[0].split("-"))
     assert 150 < lo < hi < 350
+    # the way out: the largest stable grid (the centre mode changes sign between N = 300,
+    # -0.0009, and 400, +0.0100)
+    n_ok = int(msg.split("use N <= ")[1].split(",")[0])
+    assert 300 <= n_ok < 400
 
 
 def test_a_stable_steady_state_passes_and_the_check_can_be_turned_off(tmp_path):

@@ -457,6 +457,35 @@ def check_memory(model: CouetteModel, solver: str) -> None:
         require_memory(need, f"the {solver} solver", "N", model.N, limit=lo)
 
 
+#: relative precision of :func:`stable_cells`'s bisection on N
+STABLE_CELLS_RTOL = 0.05
+
+
+def stable_cells(model: CouetteModel, T_star: float) -> int | None:
+    """The largest number of cells below ``model.N`` whose steady state has no growing mode
+    (:func:`granhydro.couette.stability.spectrum.steady_spectrum`), by bisection on N to
+    :data:`STABLE_CELLS_RTOL` from the coarse relaxation grid (:func:`coarse_cells`); assumes
+    the growth rises with N, as measured in the main case (docs/regularised.md §5).  None if
+    the coarse grid is unstable too or its steady state cannot be found."""
+    from .stability.spectrum import steady_spectrum
+
+    def stable(N: int) -> bool:
+        m = dataclasses.replace(model, N=N)
+        U = steady_state(m, T_star=T_star, refinement_check=False).state
+        return steady_spectrum(m, U).growth <= 0.0
+
+    lo, hi = coarse_cells(model), model.N
+    try:
+        if lo >= hi or not stable(lo):
+            return None
+        while hi - lo > max(1, int(STABLE_CELLS_RTOL * lo)):
+            mid = (lo + hi) // 2
+            lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    except GranhydroError:
+        return None
+    return lo
+
+
 def check_march_spectrum(model: CouetteModel, T_star: float) -> dict | None:
     """Before time marching a level that is not hyperbolic in shear between walls: refuse a
     grid whose steady state (the steady pipeline's, computed here) has a growing mode
@@ -495,7 +524,10 @@ def check_march_spectrum(model: CouetteModel, T_star: float) -> dict | None:
                       f"spectrum is not checked, the steady solver failed ({exc})",
                       RuntimeWarning, stacklevel=2)
         return None
-    sp = check_steady_spectrum(model, U) if not limited else steady_spectrum(m, U)
+    sp = steady_spectrum(m, U)
+    if not limited:
+        coarser = stable_cells(model, T_star) if sp.growth > 0.0 else None
+        check_steady_spectrum(model, U, spectrum=sp, coarser=coarser)
     summary = {"scheme": m.limiter, "growth": sp.growth, "slowest": sp.describe()}
     if limited and sp.growth > 0.0:
         warnings.warn(f"time marching of {model.level} on N = {model.N} with the "

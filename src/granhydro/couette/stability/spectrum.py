@@ -173,9 +173,17 @@ def steady_spectrum(model, U: np.ndarray, *, shifts: tuple[float, ...] = SHIFTS,
                           tuple(covered))
 
 
-def check_steady_spectrum(model, U: np.ndarray, *, what: str = "time marching"
-                          ) -> SteadySpectrum:
+def check_steady_spectrum(model, U: np.ndarray, *, what: str = "time marching",
+                          spectrum: SteadySpectrum | None = None,
+                          coarser: int | None = None) -> SteadySpectrum:
     """Refuse time marching towards a steady state that is linearly unstable on this grid.
+
+    Parameters
+    ----------
+    spectrum : SteadySpectrum, optional
+        :func:`steady_spectrum` of ``model`` about ``U`` if already computed.
+    coarser : int, optional
+        The largest number of cells found stable, named in the error as the way out.
 
     Raises
     ------
@@ -184,7 +192,7 @@ def check_steady_spectrum(model, U: np.ndarray, *, what: str = "time marching"
         rate, cells and fields.  A mode decaying slower than :data:`SLOW_DECAY` gives a
         ``RuntimeWarning`` (the approach takes ``1/|s|`` strains per e-fold).
     """
-    spec = steady_spectrum(model, U)
+    spec = steady_spectrum(model, U) if spectrum is None else spectrum
     lam = model.dy / model.mean_free_path
     where = "in the Lees–Edwards cell" if model.periodic else "between walls"
     grid = (f"{model.level}/{model.sources} {where} on N = {model.N} "
@@ -193,7 +201,8 @@ def check_steady_spectrum(model, U: np.ndarray, *, what: str = "time marching"
         raise ParameterError(
             f"{what} of {grid} cannot converge: the grid's steady state is linearly unstable "
             f"for the time-dependent equations, {spec.describe()} (docs/regularised.md §5); "
-            f"use a coarser grid, or the steady solver (run.solver = \"steady\"), or "
+            f"use {f'N <= {coarser}' if coarser else 'a coarser grid'}, or the steady "
+            f"solver (run.solver = \"steady\"), or "
             f"run.spectrum_check = false to march anyway")
     if spec.growth > -SLOW_DECAY:
         warnings.warn(f"{what} of {grid}: the steady state's slowest mode decays slowly, "
