@@ -2,6 +2,7 @@
 
     PYTHONPATH=src python docs/scripts/regularised_spectrum.py [--N 150 250 300 400 500 700
         1000 1500] [--limiters central mc] [--frozen] [--figure docs/figures/spectrum_R14.png]
+        [--figure-frozen docs/figures/frozen_R14_channel.png]
     NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_spectrum.py \
         --variant VARIANT --N 200 300 500 --limiters central
 
@@ -122,7 +123,7 @@ def _frozen_parts(m, U0, shear, kernels=None):
     return J0, transport_jacobian("R14", U0), B, Nn
 
 
-def frozen(N: int = 500) -> None:
+def frozen(N: int = 500, figure_path: Path | None = None) -> None:
     """Frozen-coefficient growth with the local sources at cells of the N = 500 state."""
     from granhydro.couette.drivers import steady_state
     from granhydro.couette.pde import CouettePDE
@@ -134,7 +135,7 @@ def frozen(N: int = 500) -> None:
     y = CouettePDE(m).y
     ks = np.array([0.5, 1, 2, 3, 5, 10, 20, 50, 1e3])
 
-    def growth(U0, shear):
+    def growth(U0, shear, ks=ks):
         J0, A0, B, Nn = _frozen_parts(m, U0, shear)
         K2 = B @ Nn
         out = []
@@ -144,6 +145,8 @@ def frozen(N: int = 500) -> None:
         return np.array(out) / m.gamma_dot
 
     Uh = D.uniform_shear_primitive("R14", "second", m.e, m.St, m.phi, m.g0)
+    if figure_path is not None:
+        _frozen_figure(m, U, y, growth, figure_path)
     print(f"\nfrozen-coefficient growth with the local sources (units gamma_dot), R14 N = {N}")
     print("  k lambda                        " + " ".join(f"{k:7.4g}" for k in ks))
     print("  homogeneous shear state          " + " ".join(f"{g:+7.3f}" for g in
@@ -228,6 +231,39 @@ def frozen_relaxation(N: int = 500) -> None:
         print(f"  {lab:25s} " + " ".join(f"{x:+8.3f}" for x in g))
 
 
+def _frozen_figure(m, U, y, growth, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ks = np.geomspace(0.3, 1e3, 60)
+    dux = np.gradient(U[1], y)
+    N = m.N
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.plot(ks, growth(D_uniform(m), m.gamma_dot, ks), "k--", label="homogeneous shear")
+    for f in (0.5, 0.4, 0.3, 0.2, 0.1):
+        i = int(f * N)
+        ax.plot(ks, growth(U[:, i], dux[i], ks), label=f"y/H = {y[i] / m.H:+.2f}, "
+                f"alpha2 {U[-1][i]:.2f}")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xscale("log")
+    ax.set_ylim(-0.3, 0.45)
+    ax.set_xlabel("k lambda")
+    ax.set_ylabel("largest Re s / gamma_dot")
+    ax.set_title("R14, main case: frozen growth with the local sources", fontsize=10)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    print(f"wrote {path}")
+
+
+def D_uniform(m):
+    from granhydro.couette.stability import dispersion as D
+
+    return D.uniform_shear_primitive("R14", "second", m.e, m.St, m.phi, m.g0)
+
+
 def figure(rows, path: Path) -> None:
     import matplotlib
 
@@ -266,10 +302,11 @@ def main() -> None:
     ap.add_argument("--variant", default="R14")
     ap.add_argument("--frozen", action="store_true")
     ap.add_argument("--figure", type=Path)
+    ap.add_argument("--figure-frozen", type=Path)
     a = ap.parse_args()
     rows = spectra(a.N, a.limiters, variant)
-    if a.frozen:
-        frozen()
+    if a.frozen or a.figure_frozen:
+        frozen(figure_path=a.figure_frozen)
         frozen_y_forms()
         frozen_relaxation()
     if a.figure:
