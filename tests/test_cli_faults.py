@@ -109,3 +109,18 @@ def test_signals_from_outside_stop_cleanly(tmp_path, sig, code):
     assert f"interrupted by {signal.Signals(sig).name}" in err.strip().splitlines()[-1]
     assert "Traceback" not in err
     assert read_attrs(out)["status"] == "interrupted"
+
+
+def test_warnings_on_the_command_line_name_the_command_not_the_source_line(capsys):
+    import warnings
+
+    from granhydro.cli import _format_warnings
+
+    old = warnings.formatwarning
+    try:
+        _format_warnings("granhydro run")
+        text = warnings.formatwarning("the approach is slow", RuntimeWarning, "drivers.py", 530,
+                                      "check_steady_spectrum(model, U)")
+    finally:
+        warnings.formatwarning = old
+    assert text == "granhydro run: warning (RuntimeWarning): the approach is slow\n"

@@ -43,6 +43,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _format_warnings(name: str) -> None:
+    """Warnings on the command line as ``granhydro run: warning (RuntimeWarning): ...``:
+    the message is written for the user, the source line it was raised on is not."""
+    import warnings
+
+    def fmt(message, category, filename, lineno, line=None):
+        return f"{name}: warning ({category.__name__}): {message}\n"
+
+    warnings.formatwarning = fmt
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``granhydro`` console script."""
     from .results import RunInterrupted
@@ -50,6 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     name = f"granhydro {args.command}"
+    _format_warnings(name)
     try:
         return int(args.func(args) or 0)
     except RunInterrupted as exc:  # a clean stop on SIGINT/SIGTERM: 128 + signal number
