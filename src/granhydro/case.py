@@ -32,7 +32,7 @@ A case file selects the scene and nothing more than it needs::
     kind = "couette"        # "couette" (walls at -/+H/2) | "uniform_shear" (Lees–Edwards)
     H_lambda = 20.0         # width in mean free paths ... or H_sigma (diameters); not both
     N = 200                 # cells
-    limiter = "mc"          # "none" | "minmod" | "mc"
+    limiter = "mc"          # "none" | "minmod" | "mc" | "central"
 
     [walls]                 # couette only
     kind = "specular"       # "specular" | "maxwell"
@@ -44,6 +44,9 @@ A case file selects the scene and nothing more than it needs::
 
     [initial]
     T_star = 100.0          # initial uniform temperature / (gamma_dot sigma/2)^2
+    from_run = "coarse.h5"  # optional: start a time march from this run's last state,
+                            # resampled to N (same level and channel; relative to the
+                            # case file's folder); T_star is then not used
 
     [run]
     solver = "auto"         # "auto" | "rk45" | "rk4" | "imex" | "implicit" | "steady" (granhydro.couette.drivers)
@@ -109,7 +112,7 @@ SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], object]]] = {
                  "N": ((int,), 100), "limiter": ((str,), "mc")},
     "walls": {"kind": ((str,), "specular"), "chi": (_NUM, 1.0), "T_w_star": (_NUM, 1.0),
               "regularised": ((str,), "grad")},
-    "initial": {"T_star": (_NUM, 100.0)},
+    "initial": {"T_star": (_NUM, 100.0), "from_run": ((str,), None)},
     "run": {"solver": ((str,), "auto"), "t_end": (_NUM, 500.0), "interval": (_NUM, 5.0),
             "tolerance": (_NUM, 1e-8), "refinement_check": ((bool,), True),
             "spectrum_check": ((bool,), True)},
@@ -147,6 +150,7 @@ class Case:
     accuracy: float = 0.02     # model.accuracy (granhydro.auto_level)
     refinement_check: bool = True   # run.refinement_check (granhydro.couette.refinement)
     spectrum_check: bool = True     # run.spectrum_check (granhydro.couette.stability.spectrum)
+    initial_run: Path | None = None  # initial.from_run: start from a stored run's last state
 
     overrides: dict = dataclasses.field(default_factory=dict)
 
@@ -392,6 +396,11 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
         out_path = Path(out)
         if not out_path.is_absolute() and source is not None:
             out_path = source.parent / out_path
+    initial_run = c["initial"]["from_run"]
+    if initial_run is not None:
+        initial_run = Path(initial_run)
+        if not initial_run.is_absolute() and source is not None:
+            initial_run = source.parent / initial_run
     if run["solver"] not in SOLVERS:
         raise CaseFileError(f"'run.solver' must be one of {SOLVERS}, got {run['solver']!r}")
     method = c["solver"]["method"]
@@ -406,7 +415,7 @@ def case_from_dict(raw: dict, source: Path | None = None) -> Case:
                 output=out_path, source=source, raw=raw, method=method, dsmc=dict(c["dsmc"]),
                 solver=run["solver"], auto=auto, accuracy=accuracy,
                 refinement_check=run["refinement_check"],
-                spectrum_check=run["spectrum_check"])
+                spectrum_check=run["spectrum_check"], initial_run=initial_run)
     if auto:
         check_case(case)
     return case

@@ -538,6 +538,41 @@ def check_march_spectrum(model: CouetteModel, T_star: float) -> dict | None:
     return summary
 
 
+def initial_state_from_run(model: CouetteModel, path: Path) -> np.ndarray:
+    """Primitive initial state (nf, N) of ``model`` from the last stored state of the run
+    file ``path`` (``initial.from_run``), resampled to ``model.N`` cells by
+    :func:`granhydro.couette.state.interpolate`: e.g. a coarse grid's march through the
+    start-up, continued on a finer grid (docs/regularised.md §5).
+
+    Raises
+    ------
+    CaseFileError
+        If the file does not exist or is not a moment run, or its fields, geometry or
+        channel width differ from ``model``'s.
+    """
+    from ..results import load_run
+
+    path = Path(path)
+    if not path.exists():
+        raise CaseFileError(f"initial.from_run: no such run file: {path}")
+    res = load_run(path)
+    stored = dict(res.parameters.get("model") or {})
+    if res.attrs.get("method") == "dsmc" or not stored:
+        raise CaseFileError(f"initial.from_run: {path} is not a moment-solver run")
+    if tuple(res.fields) != model.fields:
+        raise CaseFileError(f"initial.from_run: {path} has the fields {tuple(res.fields)}, the "
+                            f"case's level {model.level} needs {model.fields}")
+    if stored.get("geometry") != model.geometry or not math.isclose(
+            float(stored.get("H", math.nan)), model.H, rel_tol=1e-9):
+        raise CaseFileError(f"initial.from_run: {path} is a {stored.get('geometry')} run of "
+                            f"H = {stored.get('H')}, the case a {model.geometry} of H = "
+                            f"{model.H:.6g}")
+    U = np.array([res.data[k][-1] for k in model.fields], dtype=float)
+    if U.shape[1] != model.N:
+        U = interpolate(U, model.N, model.periodic)
+    return U
+
+
 def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> RunSummary:
     """Run a moment-solver case (:class:`granhydro.case.Case`) into the run file ``out``.
 
@@ -568,6 +603,10 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
     params = dict(case.parameters(), solver=solver)
     if spectrum is not None:   # what the march can reach, for `inspect`
         params["spectrum"] = spectrum
+    if solver == "steady" and case.initial_run is not None:
+        raise CaseFileError("initial.from_run starts a time march; the steady solver starts "
+                            "from its own relaxation (set run.solver = \"imex\" or "
+                            "\"implicit\", or drop initial.from_run)")
     if solver == "steady":
         why = _no_steady_sheared_state(model)
         if why is not None:
@@ -579,6 +618,8 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
                             parameters=params, progress=progress,
                             refinement_check=case.refinement_check)
     U0, V0, t_start = None, None, 0.0
+    if resume is None and case.initial_run is not None:
+        U0 = initial_state_from_run(model, case.initial_run)
     if resume is not None:
         if tuple(resume.fields) != model.fields:
             raise CaseFileError(f"the stored run has fields {resume.fields}, the case "
