@@ -579,13 +579,18 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
     Chooses the solver (:func:`choose_solver`), refuses time marching of a level that is not
     hyperbolic in shear on a grid finer than its finest stable one
     (:func:`granhydro.couette.stability.check_grid`) or, between walls, whose steady state
-    is linearly unstable (:func:`check_march_spectrum`, ``case.spectrum_check``), and runs the steady pipeline or time
-    marching; ``resume`` (a stored :class:`~granhydro.results.RunResult`, whose stored case
+    is linearly unstable (:func:`check_march_spectrum`, ``case.spectrum_check``), and runs
+    the steady pipeline or time marching (from ``case.initial_run`` if set,
+    :func:`initial_state_from_run`); ``resume`` (a stored :class:`~granhydro.results.RunResult`, whose stored case
     ``case`` is) continues a time-marching run from its last state up to the same final time
     ``case.t_end``, and recomputes a steady one (its pipeline keeps no intermediate state).
     """
     model = case.model
     solver = choose_solver(model, case.solver)
+    if solver == "steady" and case.initial_run is not None:
+        raise CaseFileError("initial.from_run starts a time march; the steady solver starts "
+                            "from its own relaxation (set run.solver = \"imex\" or "
+                            "\"implicit\", or drop initial.from_run)")
     spectrum = None
     if model.enskog:
         from .enskog import check_enskog_level
@@ -603,10 +608,6 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
     params = dict(case.parameters(), solver=solver)
     if spectrum is not None:   # what the march can reach, for `inspect`
         params["spectrum"] = spectrum
-    if solver == "steady" and case.initial_run is not None:
-        raise CaseFileError("initial.from_run starts a time march; the steady solver starts "
-                            "from its own relaxation (set run.solver = \"imex\" or "
-                            "\"implicit\", or drop initial.from_run)")
     if solver == "steady":
         why = _no_steady_sheared_state(model)
         if why is not None:
