@@ -5,8 +5,8 @@ The grid check (:mod:`.check`) reads the dispersion relation of *uniform* shear
 uniform shear yet have a growing mode about the channel's steady state.  R14 does: in the
 main case (``cases/couette_suspension.toml``) its uniform-shear modes all decay (the largest
 growth -0.11 gamma_dot on 0.04 lambda), while its steady channel state has a mode growing at
-+0.017 gamma_dot on that grid, a short wave (about 7 cells) packed in the channel centre, which
-a long march meets after ~150 strains (docs/regularised.md §5, "The spectrum of the steady
++0.017 gamma_dot on that grid, a standing wave of about 29 cells (1.2 lambda) in the channel
+centre, which a long march meets after ~150 strains (docs/regularised.md §5, "The spectrum of the steady
 state").  Whether a march *can* converge to a steady state is the sign of the rightmost
 eigenvalues of the semi-discrete system linearised about it,
 
