@@ -6,7 +6,8 @@
     NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_spectrum.py \
         --variant VARIANT --N 200 300 500 --limiters central
 
-For the main case (cases/couette_suspension.toml) at R14 on each grid: the steady solver's
+For the main case (cases/couette_suspension.toml) at R14 (``--level`` another level) on each
+grid: the steady solver's
 state, then the rightmost eigenvalues of the *marching* scheme linearised about it
 (:func:`granhydro.couette.stability.spectrum.steady_spectrum`), printed as the slowest mode
 and the channel-centre mode (rate, e-folding strain, cells, wavelength in cells and in
@@ -71,17 +72,17 @@ def centre_T(m, U) -> float:
     return float(np.mean(c)) / (m.gamma_dot ** 2 / 4.0)
 
 
-def spectra(Ns, limiters, variant):
+def spectra(Ns, limiters, variant, level="R14"):
     from granhydro.couette.drivers import steady_state
     from granhydro.couette.stability.spectrum import steady_spectrum
 
     case = _case()
     rows = []
-    print(f"{variant}, main case; rightmost eigenvalues of the marching scheme about the "
+    print(f"{level if level != 'R14' else variant}, main case; rightmost eigenvalues of the marching scheme about the "
           "steady solver's state (units gamma_dot)")
     for lim in limiters:
         for N in Ns:
-            m = dataclasses.replace(case.model, level="R14", N=N, limiter=lim)
+            m = dataclasses.replace(case.model, level=level, N=N, limiter=lim)
             t0 = time.time()
             U = steady_state(m, T_star=case.T_star).state
             sp = steady_spectrum(m, U)
@@ -300,11 +301,12 @@ def main() -> None:
                                                          1500])
     ap.add_argument("--limiters", nargs="+", default=["central", "mc"])
     ap.add_argument("--variant", default="R14")
+    ap.add_argument("--level", default="R14", help="the level of the spectra (variants: R14)")
     ap.add_argument("--frozen", action="store_true")
     ap.add_argument("--figure", type=Path)
     ap.add_argument("--figure-frozen", type=Path)
     a = ap.parse_args()
-    rows = spectra(a.N, a.limiters, variant)
+    rows = spectra(a.N, a.limiters, variant, a.level)
     if a.frozen or a.figure_frozen:
         frozen(figure_path=a.figure_frozen)
         frozen_y_forms()
