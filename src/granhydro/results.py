@@ -645,6 +645,10 @@ class RunResult:
     def last(self) -> dict[str, np.ndarray]:
         return {k: v[-1] for k, v in self.data.items()}
 
+    def last_state(self, fields) -> np.ndarray:
+        """The last stored values of ``fields``, stacked in that order: ``(nf, *shape)``."""
+        return np.array([self.data[k][-1] for k in fields], dtype=float)
+
     @property
     def status(self) -> str:
         return str(self.attrs.get("status", "unknown"))

@@ -159,7 +159,7 @@ def summary(path: str | Path) -> dict:
     two_d = dom.get("Ny") is not None
     y = r.coords.get("y") if two_d else None
     dy = (dom["y_max"] - dom["y_min"]) / dom["Ny"] if two_d else None
-    U = np.array([r.data[k][-1] for k in (("h", "u", "v") if two_d else ("h", "u"))])
+    U = r.last_state(("h", "u", "v") if two_d else ("h", "u"))
     thr = float(r.attrs.get("front_threshold", 1e-3 * float(np.max(r.data["h"][0]))))
     diag = state_diagnostics(U, x, dx, dx * (dy or 1.0), thr, y, dy)
     out = {"time": float(r.t[-1]), **diag, "dim": 2 if two_d else 1,

@@ -119,11 +119,9 @@ def run(args: argparse.Namespace) -> int:
 def _spectrum(res, path, residual: float) -> dict:
     """The rightmost spectrum of the run's marching scheme about its last stored state
     (:func:`granhydro.couette.stability.spectrum.steady_spectrum`), as a summary dict."""
-    import numpy as np
-
     from ..couette.model import CouetteModel
     from ..couette.stability.discrete import DIFFERENTIABLE
-    from ..couette.stability.spectrum import SLOW_DECAY, steady_spectrum
+    from ..couette.stability.spectrum import steady_spectrum
     from ..errors import GranhydroError
 
     if res.attrs.get("method") == "dsmc":
@@ -137,11 +135,10 @@ def _spectrum(res, path, residual: float) -> dict:
     if tuple(res.fields) != m.fields or res.y.size != m.N:
         raise GranhydroError(f"--spectrum: the stored fields of {path} do not match its "
                              "stored model")
-    U = np.array([res.data[k][-1] for k in m.fields])
+    U = res.last_state(m.fields)
     sp = steady_spectrum(m, U)
-    g = sp.growth
-    verdict = ("growing: a march on this grid leaves this state" if g > 0 else
-               "decaying slowly" if g > -SLOW_DECAY else "decaying")
+    verdict = {"growing": "growing: a march on this grid leaves this state"}.get(sp.verdict,
+                                                                                   sp.verdict)
     notes = []
     if m.limiter not in DIFFERENTIABLE:
         notes.append(f"the {m.limiter!r} limiter has no linearisation at the profile's "
@@ -149,7 +146,7 @@ def _spectrum(res, path, residual: float) -> dict:
     if residual == residual and residual > 1e-6:
         notes.append(f"the last state is not steady (residual {residual:.2g}): the spectrum is "
                      "that of the linearisation about it")
-    return {"rightmost": sp.describe(), "growth": g, "verdict": verdict,
+    return {"rightmost": sp.describe(), "growth": sp.growth, "verdict": verdict,
             "eigenvalues": [[float(z.real), float(z.imag)] for z in sp.eigenvalues],
             "scheme": m.limiter, "notes": notes}
 

@@ -567,7 +567,7 @@ def initial_state_from_run(model: CouetteModel, path: Path) -> np.ndarray:
         raise CaseFileError(f"initial.from_run: {path} is a {stored.get('geometry')} run of "
                             f"H = {stored.get('H')}, the case a {model.geometry} of H = "
                             f"{model.H:.6g}")
-    U = np.array([res.data[k][-1] for k in model.fields], dtype=float)
+    U = res.last_state(model.fields)
     if U.shape[1] != model.N:
         U = interpolate(U, model.N, model.periodic)
     return U
@@ -581,9 +581,10 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
     (:func:`granhydro.couette.stability.check_grid`) or, between walls, whose steady state
     is linearly unstable (:func:`check_march_spectrum`, ``case.spectrum_check``), and runs
     the steady pipeline or time marching (from ``case.initial_run`` if set,
-    :func:`initial_state_from_run`); ``resume`` (a stored :class:`~granhydro.results.RunResult`, whose stored case
-    ``case`` is) continues a time-marching run from its last state up to the same final time
-    ``case.t_end``, and recomputes a steady one (its pipeline keeps no intermediate state).
+    :func:`initial_state_from_run`); ``resume`` (a stored
+    :class:`~granhydro.results.RunResult`, whose stored case ``case`` is) continues a
+    time-marching run from its last state up to the same final time ``case.t_end``, and
+    recomputes a steady one (its pipeline keeps no intermediate state).
     """
     model = case.model
     solver = choose_solver(model, case.solver)
@@ -625,7 +626,7 @@ def run_case(case, out: str | Path, *, progress: bool = False, resume=None) -> R
         if tuple(resume.fields) != model.fields:
             raise CaseFileError(f"the stored run has fields {resume.fields}, the case "
                                 f"{model.fields}: --resume continues the stored model")
-        U0 = np.array([resume.data[k][-1] for k in model.fields])
+        U0 = resume.last_state(model.fields)
         V0 = resume.checkpoint if resume.checkpoint is not None and \
             resume.checkpoint.shape == U0.shape else None
         t_start = float(resume.t[-1])

@@ -3,11 +3,11 @@
 The grid check (:mod:`.check`) reads the dispersion relation of *uniform* shear
 (:mod:`.discrete`); between walls the state is not uniform, and a level can be stable about
 uniform shear yet have a growing mode about the channel's steady state.  R14 does: in the
-main case (``cases/couette_suspension.toml``) its uniform-shear modes all decay (the largest
-growth -0.11 gamma_dot on 0.04 lambda), while its steady channel state has a mode growing at
-+0.017 gamma_dot on that grid, a standing wave of about 29 cells (1.2 lambda) in the channel
-centre, which a long march meets after ~150 strains (docs/regularised.md §5, "The spectrum of the steady
-state").  Whether a march *can* converge to a steady state is the sign of the rightmost
+main case (``cases/couette_suspension.toml``) its uniform-shear modes all decay (its
+finest-stable-grid table has no restriction there), while on 0.04 lambda its steady
+channel state has a mode growing at +0.017 gamma_dot, a standing wave of about 29 cells
+(1.2 lambda) in the channel centre, which a long march meets after ~150 strains
+(docs/regularised.md §5, "The spectrum of the steady state").  Whether a march *can* converge to a steady state is the sign of the rightmost
 eigenvalues of the semi-discrete system linearised about it,
 
     dV/dt = R(V),   J = dR/dV at R(V_s) ~ 0,   J x = s x,
@@ -79,6 +79,13 @@ class SteadySpectrum:
     def growth(self) -> float:
         """Largest ``Re s / gamma_dot`` (> 0: a growing mode)."""
         return float(self.eigenvalues[0].real) if self.eigenvalues.size else -math.inf
+
+    @property
+    def verdict(self) -> str:
+        """``"growing"`` (a mode grows), ``"decaying slowly"`` (the slowest decays slower
+        than :data:`SLOW_DECAY`) or ``"decaying"``."""
+        g = self.growth
+        return "growing" if g > 0.0 else "decaying slowly" if g > -SLOW_DECAY else "decaying"
 
     def where(self, i: int = 0) -> tuple[int, int, tuple[str, ...]]:
         """``(first cell, last cell, fields)`` of mode ``i``: the cells where its largest
@@ -197,14 +204,14 @@ def check_steady_spectrum(model, U: np.ndarray, *, what: str = "time marching",
     where = "in the Lees–Edwards cell" if model.periodic else "between walls"
     grid = (f"{model.level}/{model.sources} {where} on N = {model.N} "
             f"(dy = {lam:.3g} lambda, scheme {model.limiter!r})")
-    if spec.growth > 0.0:
+    if spec.verdict == "growing":
         raise ParameterError(
             f"{what} of {grid} cannot converge: the grid's steady state is linearly unstable "
             f"for the time-dependent equations, {spec.describe()} (docs/regularised.md §5); "
             f"use {f'N <= {coarser}' if coarser else 'a coarser grid'}, or the steady "
             f"solver (run.solver = \"steady\"), or "
             f"run.spectrum_check = false to march anyway")
-    if spec.growth > -SLOW_DECAY:
+    if spec.verdict == "decaying slowly":
         warnings.warn(f"{what} of {grid}: the steady state's slowest mode decays slowly, "
                       f"{spec.describe()}: the approach takes ~{1.0 / abs(spec.growth):.0f} "
                       "strains per e-fold", RuntimeWarning, stacklevel=2)
