@@ -4,6 +4,8 @@
         --N 500 --levels G14 R14 --solver imex|implicit --damped --limiter central|mc --cfl 0.4]
     NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_march.py \
         --levels R14 --variant VARIANT ...
+    PYTHONPATH=src python docs/scripts/regularised_march.py --levels R14 --uniform-start \
+        --N 300 --strain 30 --solver implicit --limiter central
 
 The main case (cases/couette_suspension.toml) on N = 500 (dy = 0.04 lambda) with the
 central scheme.  The reference is the steady state of the *time-marching* discretisation
@@ -14,7 +16,8 @@ shown).  Prints the largest relative distance from the reference over P and q an
 residual after every chunk.  ``--solver implicit`` marches with the fully linearly implicit
 ROS2 (:mod:`granhydro.couette.implicit`, no diffusion step limit), so long strains are
 affordable; ``--damped`` takes the damped steady state as the reference without trying the
-undamped Newton solve.  ``--variant`` marches R14 with a split variant of its kurtosis flux
+undamped Newton solve.  ``--uniform-start`` marches the case's own uniform start instead and prints where and
+when it leaves validity (docs/regularised.md §5, "From the uniform start").  ``--variant`` marches R14 with a split variant of its kurtosis flux
 (``zero``, ``noneq``, ``no_alpha2_dT``, ``no_Pi_dT``, ``alpha2_dT_x<c>``:
 ``docs/scripts/_yform_variants.py``, ``install_flux_part``; analysis only, each in its own
 numba cache directory).  (The steady solver's own state, damped at the grid scale, and
@@ -92,6 +95,23 @@ def march(level: str, N: int, strain: float, chunks: int, amp: float = 1e-3,
     mode_report(m.fields, last_change, U)
 
 
+def uniform_start(level: str, N: int, strain: float, solver: str, limiter: str,
+                  cfl: float) -> None:
+    """The case's own start (uniform, T* of its [initial] table) marched to ``strain``:
+    where and when it leaves validity, or its residual at the end."""
+    case = load_case(ROOT / "cases" / "couette_suspension.toml")
+    m = dataclasses.replace(case.model, level=level, N=N, limiter=limiter)
+    t0 = time.time()
+    try:
+        r = time_march(m, t_end=strain, T_star=case.T_star, solver=solver, cfl=cfl,
+                       interval=strain, tolerance=1e-14)
+        print(f"{level} N = {N} ({limiter}) from the uniform start: reached t = {strain:g}, "
+              f"residual {r.residual:.3g} [{time.time() - t0:.0f} s]")
+    except GranhydroError as exc:
+        print(f"{level} N = {N} ({limiter}) from the uniform start: {exc} "
+              f"[{time.time() - t0:.0f} s]")
+
+
 def mode_report(fields, dU: np.ndarray, U: np.ndarray) -> None:
     """Where the last chunk's change lives: per field its largest change relative to the
     field's size and the cells where it exceeds half of that."""
@@ -128,8 +148,13 @@ def main() -> None:
     ap.add_argument("--variant", default="R14")
     ap.add_argument("--limiter", default="central", choices=("central", "mc", "minmod"))
     ap.add_argument("--cfl", type=float, default=0.4)
+    ap.add_argument("--uniform-start", action="store_true",
+                    help="march from the case's uniform start instead (where and when it fails)")
     a = ap.parse_args()
     for level in a.levels:
+        if a.uniform_start:
+            uniform_start(level, a.N, a.strain, a.solver, a.limiter, a.cfl)
+            continue
         march(level, a.N, a.strain, a.chunks, solver=a.solver, damped=a.damped,
               limiter=a.limiter, cfl=a.cfl)
 

@@ -2,7 +2,7 @@
 
     PYTHONPATH=src python docs/scripts/regularised_spectrum.py [--N 150 250 300 400 500 700
         1000 1500] [--limiters central mc] [--frozen] [--figure docs/figures/spectrum_R14.png]
-        [--figure-frozen docs/figures/frozen_R14_channel.png]
+        [--figure-frozen docs/figures/frozen_R14_channel.png] [--refusal 500]
     NUMBA_CACHE_DIR=/tmp/nb_VARIANT PYTHONPATH=src python docs/scripts/regularised_spectrum.py \
         --variant VARIANT --N 200 300 500 --limiters central
 
@@ -13,7 +13,9 @@ state, then the rightmost eigenvalues of the *marching* scheme linearised about 
 and the channel-centre mode (rate, e-folding strain, cells, wavelength in cells and in
 lambda).  ``--variant`` swaps R14's kurtosis flux for one of the split or derived variants of
 ``_yform_variants.py`` (analysis only, own numba cache; the coupling variants also swap the
-regularised faces).  ``--frozen`` prints the
+regularised faces).  ``--refusal N`` runs the check a march makes
+before it starts (``drivers.check_march_spectrum``) on N cells and prints its message and
+time.  ``--frozen`` prints the
 frozen-coefficient dispersion relation *with the local sources* about single cells of the
 N = 500 state: ``L(k) = dG/dU - i k A - k^2 B N`` at the cell's primitive state and local
 shear rate (the uniform-shear linearisation of :mod:`granhydro.couette.stability.dispersion`
@@ -265,6 +267,24 @@ def D_uniform(m):
     return D.uniform_shear_primitive("R14", "second", m.e, m.St, m.phi, m.g0)
 
 
+def refusal(N: int = 500) -> None:
+    """The check a march makes before it starts (``drivers.check_march_spectrum``) on the
+    main case at R14 with the central scheme: its message (the mode, the largest stable grid
+    from ``drivers.stable_cells``) and its time."""
+    from granhydro.couette.drivers import check_march_spectrum
+    from granhydro.errors import ParameterError
+
+    case = _case()
+    m = dataclasses.replace(case.model, level="R14", N=N, limiter="central")
+    t0 = time.time()
+    try:
+        r = check_march_spectrum(m, case.T_star)
+        print(f"\nN = {N}: passes ({r['slowest']})", end="")
+    except ParameterError as exc:
+        print(f"\nN = {N}: refused: {exc}", end="")
+    print(f" [{time.time() - t0:.1f} s]")
+
+
 def figure(rows, path: Path) -> None:
     import matplotlib
 
@@ -305,6 +325,8 @@ def main() -> None:
     ap.add_argument("--frozen", action="store_true")
     ap.add_argument("--figure", type=Path)
     ap.add_argument("--figure-frozen", type=Path)
+    ap.add_argument("--refusal", type=int, metavar="N",
+                    help="also run the march check on N cells (central scheme)")
     a = ap.parse_args()
     rows = spectra(a.N, a.limiters, variant, a.level)
     if a.frozen or a.figure_frozen:
@@ -313,6 +335,8 @@ def main() -> None:
         frozen_relaxation()
     if a.figure:
         figure(rows, a.figure)
+    if a.refusal:
+        refusal(a.refusal)
 
 
 if __name__ == "__main__":
